@@ -1,0 +1,46 @@
+cmake_minimum_required(VERSION 3.25)
+project(fsi-sloshing VERSION 0.1.0 LANGUAGES C CXX)
+
+# Open MPS-FEM fluid-structure-interaction solver for sloshing in elastic tanks.
+# Three executables (fsi-fluid, fsi-structure, fsi-coupler) share only common/.
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(FSI_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FSI_BUILD_TESTS "Build the test suite" ON)
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+add_compile_options(-Wall -Wextra)
+if(FSI_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS CXX)
+find_package(OpenMP REQUIRED)
+find_package(cppzmq REQUIRED)
+
+add_subdirectory(common)
+add_subdirectory(structure)
+if(EXISTS ${CMAKE_SOURCE_DIR}/fluid/CMakeLists.txt)
+  add_subdirectory(fluid)
+endif()
+if(EXISTS ${CMAKE_SOURCE_DIR}/coupler/CMakeLists.txt)
+  add_subdirectory(coupler)
+endif()
+
+if(FSI_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

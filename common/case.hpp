@@ -1,0 +1,179 @@
+#pragma once
+// The scene ("case") data model shared by all three executables.
+// Filled and validated by read_case() (case_reader.hpp) from cases/<name>/case.toml.
+// Every key, unit and default is documented in docs/case-format.md.
+// All lengths in m, times in s, pressures in Pa, densities in kg/m^3, moduli in Pa.
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace fsi {
+
+using Vec2 = Eigen::Vector2d;
+
+/// [time]: the fluid step is the master clock; the structure step is coupling.k * dt.
+struct TimeParams {
+  double end_s = 1.0;              ///< time.end [s]
+  double dt_s = 1e-4;              ///< time.dt [s] (fluid step; structure step in structure-only scenes)
+  double output_interval_s = 0.01; ///< time.output_interval [s] for snapshots and flushes
+  /// Integer counts derived from the above (time is always n * dt).
+  long steps() const;
+  long output_every() const;       ///< steps between outputs (>= 1)
+};
+
+/// [motion]: prescribed tank kinematics theta(t) = amplitude * sin(omega t) about `pivot`.
+struct MotionParams {
+  std::string kind = "none";       ///< "none" | "roll"
+  double amplitude_deg = 0.0;      ///< motion.amplitude_deg [deg]
+  double omega_rad_s = 0.0;        ///< motion.omega [rad/s]
+  Vec2 pivot{0.0, 0.0};            ///< motion.pivot [m]
+  double ramp_s = 0.0;             ///< motion.ramp [s]: amplitude ramped up smoothly over this time
+  bool active() const { return kind != "none"; }
+};
+
+/// [fluid]: the MPS fluid. Present only when the scene has [[fluid_block]]s.
+struct FluidParams {
+  double l0_m = 0.004;                       ///< fluid.l0 [m] initial particle spacing
+  double density_kg_m3 = 998.0;              ///< fluid.density [kg/m^3]
+  double kinematic_viscosity_m2_s = 1e-6;    ///< fluid.kinematic_viscosity [m^2/s] (kinematic!)
+  std::string kernel = "nonsingular";        ///< "nonsingular" | "classic"
+  double re_number_density = 2.1;            ///< fluid.re_number_density [l0]
+  double re_laplacian = 3.1;                 ///< fluid.re_laplacian [l0]
+  double re_gradient = 2.1;                  ///< fluid.re_gradient [l0]
+  double gamma = 0.01;                       ///< fluid.gamma [-] mixed source term weight
+  double surface_beta = 0.97;                ///< fluid.surface_beta [-] n < beta n0 -> surface candidate
+  double surface_asymmetry = 0.2;            ///< fluid.surface_asymmetry [l0] |F| threshold
+  std::string pressure_gradient = "tanaka";  ///< gradient model name
+  double collision_coefficient = 0.2;        ///< fluid.collision_coefficient [-] (0 = off)
+  double collision_distance = 0.8;           ///< fluid.collision_distance [l0]
+  double ppe_tolerance = 1e-8;               ///< fluid.ppe_tolerance [-] relative residual
+  int ppe_max_iterations = 2000;             ///< fluid.ppe_max_iterations
+  std::string ppe_preconditioner = "diagonal"; ///< "diagonal" | "ichol" | "none"
+  int threads = 0;                           ///< fluid.threads (0 = OpenMP default)
+  int dummy_layers = 0;                      ///< fluid.dummy_layers (0 = enough for the largest radius)
+};
+
+/// [[fluid_block]]: a rectangle of fluid particles.
+struct FluidBlock {
+  Vec2 min{0, 0};  ///< lower-left corner [m]
+  Vec2 max{0, 0};  ///< upper-right corner [m]
+};
+
+/// [[wall]]: a rigid wall polyline (tank outline, baffle, gate seat). Fluid is on the side
+/// given by `fluid_side` ("left" of the direction of travel, "right", or "both" for baffles).
+struct WallSpec {
+  std::string name;
+  std::vector<Vec2> points;   ///< polyline vertices [m]
+  bool closed = false;        ///< close the polyline back to the first point
+  std::string fluid_side = "left";
+};
+
+enum class Support { Clamped, Pinned, Free };
+const char* to_string(Support s);
+
+/// [[beam]]: an elastic Euler-Bernoulli frame member, straight from `start` to `end`, in the
+/// tank (body) frame. Its wetted side is the left of start->end unless `fluid_side` says otherwise.
+struct BeamSpec {
+  std::string name;
+  Vec2 start{0, 0};               ///< [m]
+  Vec2 end{0, 0};                 ///< [m]
+  double thickness_m = 0.004;     ///< beam.thickness [m]
+  double width_m = 1.0;           ///< beam.width [m] out-of-plane width (1 = per metre)
+  double youngs_modulus_pa = 40e9;///< beam.youngs_modulus [Pa]
+  double density_kg_m3 = 1800.0;  ///< beam.density [kg/m^3]
+  int elements = 100;             ///< beam.elements
+  Support support_start = Support::Pinned;
+  Support support_end = Support::Pinned;
+  std::string fluid_side = "left";
+  double length() const { return (end - start).norm(); }
+  double area() const { return thickness_m * width_m; }                            ///< [m^2]
+  double inertia() const { return width_m * thickness_m * thickness_m * thickness_m / 12.0; } ///< [m^4]
+  double mass_per_length() const { return density_kg_m3 * area(); }               ///< [kg/m]
+  Vec2 tangent() const { return (end - start).normalized(); }
+  /// Unit normal pointing away from the fluid (the direction a positive pressure pushes the
+  /// beam, and the positive sense of displacement probes: "outward").
+  Vec2 outward_normal() const {
+    const Vec2 t = tangent();
+    const Vec2 right{t.y(), -t.x()};
+    return fluid_side == "right" ? Vec2(-right) : right;
+  }
+};
+
+enum class JointKind { Rigid, Hinge };
+
+/// [[joint]]: two beams whose ends coincide, joined rigidly (shared x, y, rotation) or by a hinge
+/// (shared x, y; independent rotations). Beams meeting without a joint stay independent.
+struct JointSpec {
+  std::string beam_a, beam_b;
+  JointKind kind = JointKind::Rigid;
+};
+
+/// [[load]]: a prescribed pressure on a beam (structure-only scenes), acting along the beam's
+/// wetted-side normal, pushing away from the fluid side. Line load q = p * width [N/m].
+struct LoadSpec {
+  std::string beam;
+  std::string distribution = "uniform"; ///< "uniform" | "triangular" (p at `heavy_end`, 0 at the other)
+  std::string heavy_end = "start";      ///< for triangular: "start" | "end"
+  double pressure_pa = 0.0;             ///< peak pressure [Pa]
+  std::string time = "constant";        ///< "constant" | "step" | "harmonic"
+  double t0_s = 0.0;                    ///< step onset [s]
+  double frequency_hz = 0.0;            ///< harmonic: p(t) = p sin(2 pi f t)
+  double factor(double t) const;        ///< time function value at t
+};
+
+/// [structure]: the structural participant.
+struct StructureParams {
+  std::string solver = "beam-fem";      ///< registry name: "beam-fem" | "modal"
+  std::string analysis = "transient";   ///< structure-only scenes: "transient" | "static" | "modes"
+  std::string integrator = "newmark";   ///< beam-fem: "newmark" (average acceleration)
+  int modes = 20;                       ///< modal: number of modes kept; also modes written
+  double rayleigh_alpha1 = 0.0;         ///< mass-proportional damping [1/s]
+  double rayleigh_alpha2 = 0.0;         ///< stiffness-proportional damping [s]
+  bool gravity = false;                 ///< apply self-weight to the structure
+  std::string command;                  ///< alternative executable speaking the protocol (coupled runs)
+};
+
+/// [coupling]
+struct CouplingParams {
+  int k = 1;                            ///< coupling.k: fluid steps per structure step
+  double timeout_s = 30.0;              ///< coupling.timeout [s]
+};
+
+/// [[probe]]
+struct ProbeSpec {
+  std::string name;
+  std::string kind;                     ///< "pressure" | "displacement"
+  std::optional<Vec2> position;         ///< [m] tank frame (pressure probes)
+  std::string beam;                     ///< displacement probes: beam name
+  double s = 0.5;                       ///< arc-length fraction along the beam, 0 = start
+  double radius_m = 0.0;                ///< pressure: averaging radius (0 -> 2 l0)
+};
+
+struct Case {
+  std::string name;
+  std::string description;
+  std::string file;                     ///< path of case.toml it was read from
+  std::string directory;                ///< its folder
+  TimeParams time;
+  Vec2 gravity{0.0, -9.81};             ///< gravity [m/s^2]
+  MotionParams motion;
+  std::optional<FluidParams> fluid;     ///< present iff the scene has fluid
+  std::vector<FluidBlock> fluid_blocks;
+  std::vector<WallSpec> walls;
+  std::vector<BeamSpec> beams;
+  std::vector<JointSpec> joints;
+  std::vector<LoadSpec> loads;
+  StructureParams structure;
+  CouplingParams coupling;
+  std::vector<ProbeSpec> probes;
+  std::string resolved_toml;            ///< the resolved case, every default filled in
+
+  bool has_fluid() const { return !fluid_blocks.empty(); }
+  bool has_structure() const { return !beams.empty(); }
+  bool coupled() const { return has_fluid() && has_structure(); }
+  const BeamSpec& beam(const std::string& name) const;
+};
+
+}  // namespace fsi

@@ -1,0 +1,6 @@
+include(GoogleTest)
+foreach(dir common structure fluid coupler)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

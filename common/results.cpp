@@ -1,0 +1,290 @@
+#include "common/results.hpp"
+
+#include "common/error.hpp"
+
+#include <H5Cpp.h>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <toml++/toml.h>
+
+namespace fsi {
+
+namespace {
+
+H5::DataSet make_extendible(H5::Group& g, const std::string& name, int rank,
+                            const hsize_t* inner, const H5::PredType& type, hsize_t chunk_rows) {
+  std::vector<hsize_t> dims(rank, 0), maxdims(rank, H5S_UNLIMITED), chunk(rank, chunk_rows);
+  for (int i = 1; i < rank; ++i) {
+    dims[i] = maxdims[i] = chunk[i] = inner[i - 1];
+  }
+  H5::DataSpace space(rank, dims.data(), maxdims.data());
+  H5::DSetCreatPropList props;
+  props.setChunk(rank, chunk.data());
+  return g.createDataSet(name, type, space, props);
+}
+
+/// Appends `rows` rows to an extendible dataset whose other dimensions are fixed.
+void append_rows(H5::DataSet& ds, const void* data, hsize_t rows, const H5::PredType& type) {
+  if (rows == 0) return;
+  H5::DataSpace space = ds.getSpace();
+  const int rank = space.getSimpleExtentNdims();
+  std::vector<hsize_t> dims(rank);
+  space.getSimpleExtentDims(dims.data());
+  std::vector<hsize_t> start(rank, 0), count(dims);
+  start[0] = dims[0];
+  count[0] = rows;
+  dims[0] += rows;
+  ds.extend(dims.data());
+  H5::DataSpace file_space = ds.getSpace();
+  file_space.selectHyperslab(H5S_SELECT_SET, count.data(), start.data());
+  H5::DataSpace mem_space(rank, count.data());
+  ds.write(data, type, mem_space, file_space);
+}
+
+void string_attr(H5::H5Object& obj, const std::string& name, const std::string& value) {
+  H5::StrType type(H5::PredType::C_S1, std::max<std::size_t>(1, value.size()));
+  H5::DataSpace scalar(H5S_SCALAR);
+  if (obj.attrExists(name)) obj.removeAttr(name);
+  obj.createAttribute(name, type, scalar).write(type, value.empty() ? std::string(" ") : value);
+}
+
+void double_attr(H5::H5Object& obj, const std::string& name, double v) {
+  H5::DataSpace scalar(H5S_SCALAR);
+  if (obj.attrExists(name)) obj.removeAttr(name);
+  obj.createAttribute(name, H5::PredType::NATIVE_DOUBLE, scalar)
+      .write(H5::PredType::NATIVE_DOUBLE, &v);
+}
+
+/// One attribute per resolved key: numbers as doubles, everything else as text.
+void flatten_case(H5::H5Object& root, const toml::node& node, const std::string& prefix) {
+  if (auto* t = node.as_table()) {
+    for (const auto& [k, v] : *t)
+      flatten_case(root, v, prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str()));
+  } else if (auto* a = node.as_array(); a && a->is_array_of_tables()) {
+    for (std::size_t i = 0; i < a->size(); ++i)
+      flatten_case(root, *a->get(i), prefix + "." + std::to_string(i));
+  } else if (auto d = node.value<double>(); d && (node.is_floating_point() || node.is_integer())) {
+    double_attr(root, prefix, *d);
+  } else if (auto s = node.as_string()) {
+    string_attr(root, prefix, s->get());
+  } else {
+    std::ostringstream os;
+    node.visit([&](auto&& v) { os << v; });
+    string_attr(root, prefix, os.str());
+  }
+}
+
+void make_groups(H5::H5File& file, const std::string& path) {
+  std::string cur;
+  std::stringstream ss(path);
+  for (std::string part; std::getline(ss, part, '/');) {
+    if (part.empty()) continue;
+    cur += "/" + part;
+    if (!file.nameExists(cur)) file.createGroup(cur);
+  }
+}
+
+}  // namespace
+
+struct ResultsFile::Impl {
+  std::unique_ptr<H5::H5File> file;
+  struct Probe {
+    H5::DataSet time;
+    std::vector<H5::DataSet> values;
+    std::vector<double> buf_t;
+    std::vector<std::vector<double>> buf_v;
+  };
+  std::vector<Probe> probes;
+  // Snapshots.
+  bool snapshots = false;
+  int points = 0;
+  std::vector<Field> fields;
+  bool polyline = false;
+  std::size_t segments = 0;
+  H5::DataSet snap_time, snap_pos;
+  std::vector<H5::DataSet> snap_fields;
+  std::vector<double> times;
+};
+
+ResultsFile::ResultsFile(const std::string& path, const Case& scene, const std::string& role)
+    : impl_(std::make_unique<Impl>()), path_(path) {
+  H5::Exception::dontPrint();
+  try {
+    impl_->file = std::make_unique<H5::H5File>(path, H5F_ACC_TRUNC);
+    H5::Group root = impl_->file->openGroup("/");
+    string_attr(root, "role", role);
+    string_attr(root, "case", scene.resolved_toml);
+    string_attr(root, "case_name", scene.name);
+    if (!scene.resolved_toml.empty()) flatten_case(root, toml::parse(scene.resolved_toml), "");
+    impl_->file->createGroup("/probes");
+  } catch (const H5::Exception& e) {
+    FSI_FAIL("cannot create results file " << path << ": " << e.getDetailMsg()
+                                           << " (is the results folder writable?)");
+  }
+}
+
+ResultsFile::~ResultsFile() {
+  try {
+    flush();
+  } catch (...) {
+    // Destructors never throw; an explicit flush() reports errors.
+  }
+}
+
+int ResultsFile::add_probe(const std::string& probe, const std::vector<Quantity>& quantities) {
+  H5::Group g = impl_->file->createGroup("/probes/" + probe);
+  Impl::Probe p;
+  p.time = make_extendible(g, "time", 1, nullptr, H5::PredType::NATIVE_DOUBLE, 4096);
+  string_attr(p.time, "unit", "s");
+  for (const auto& q : quantities) {
+    p.values.push_back(make_extendible(g, q.name, 1, nullptr, H5::PredType::NATIVE_DOUBLE, 4096));
+    string_attr(p.values.back(), "unit", q.unit);
+  }
+  p.buf_v.resize(quantities.size());
+  impl_->probes.push_back(std::move(p));
+  return static_cast<int>(impl_->probes.size()) - 1;
+}
+
+void ResultsFile::record(int probe, double t, const std::vector<double>& values) {
+  auto& p = impl_->probes.at(static_cast<std::size_t>(probe));
+  FSI_CHECK(values.size() == p.buf_v.size(), "internal: probe record with " << values.size()
+                                                 << " values, declared " << p.buf_v.size());
+  p.buf_t.push_back(t);
+  for (std::size_t i = 0; i < values.size(); ++i) p.buf_v[i].push_back(values[i]);
+}
+
+void ResultsFile::define_snapshots(int points, const std::vector<Field>& fields,
+                                   const std::vector<std::array<int, 2>>& segments) {
+  auto& s = *impl_;
+  for (const auto& f : fields)
+    FSI_CHECK(f.components == 1 || f.components == 3,
+              "internal: snapshot field " << f.name << " must have 1 or 3 components (XDMF)");
+  s.snapshots = true;
+  s.points = points;
+  s.fields = fields;
+  s.polyline = !segments.empty();
+  s.segments = segments.size();
+  H5::Group g = s.file->createGroup("/snapshots");
+  s.snap_time = make_extendible(g, "time", 1, nullptr, H5::PredType::NATIVE_DOUBLE, 256);
+  string_attr(s.snap_time, "unit", "s");
+  const hsize_t chunk_rows = 1;
+  hsize_t inner[2] = {static_cast<hsize_t>(points), 3};
+  s.snap_pos = make_extendible(g, "positions", 3, inner, H5::PredType::NATIVE_DOUBLE, chunk_rows);
+  string_attr(s.snap_pos, "unit", "m");
+  for (const auto& f : fields) {
+    hsize_t fi[2] = {static_cast<hsize_t>(points), static_cast<hsize_t>(f.components)};
+    s.snap_fields.push_back(
+        make_extendible(g, f.name, 3, fi, H5::PredType::NATIVE_DOUBLE, chunk_rows));
+    string_attr(s.snap_fields.back(), "unit", f.unit);
+  }
+  if (s.polyline) {
+    std::vector<int> topo;
+    for (const auto& e : segments) topo.insert(topo.end(), {e[0], e[1]});
+    hsize_t dims[2] = {segments.size(), 2};
+    H5::DataSpace space(2, dims);
+    g.createDataSet("topology", H5::PredType::NATIVE_INT, space)
+        .write(topo.data(), H5::PredType::NATIVE_INT);
+  }
+}
+
+void ResultsFile::write_snapshot(double t, const std::vector<double>& positions,
+                                 const std::vector<const double*>& field_values) {
+  auto& s = *impl_;
+  FSI_CHECK(s.snapshots, "internal: write_snapshot before define_snapshots");
+  FSI_CHECK(positions.size() == 2 * static_cast<std::size_t>(s.points) &&
+                field_values.size() == s.fields.size(),
+            "internal: snapshot with wrong sizes");
+  std::vector<double> xyz(3 * static_cast<std::size_t>(s.points), 0.0);
+  for (int i = 0; i < s.points; ++i) {
+    xyz[3 * i] = positions[2 * i];
+    xyz[3 * i + 1] = positions[2 * i + 1];
+  }
+  append_rows(s.snap_time, &t, 1, H5::PredType::NATIVE_DOUBLE);
+  append_rows(s.snap_pos, xyz.data(), 1, H5::PredType::NATIVE_DOUBLE);
+  for (std::size_t f = 0; f < s.fields.size(); ++f)
+    append_rows(s.snap_fields[f], field_values[f], 1, H5::PredType::NATIVE_DOUBLE);
+  s.times.push_back(t);
+}
+
+void ResultsFile::write_array(const std::string& path, const std::vector<double>& data,
+                              std::size_t rows, std::size_t cols, const std::string& unit) {
+  FSI_CHECK(data.size() == rows * cols, "internal: write_array size mismatch for " << path);
+  const auto slash = path.find_last_of('/');
+  if (slash != std::string::npos && slash > 0) make_groups(*impl_->file, path.substr(0, slash));
+  hsize_t dims[2] = {rows, cols};
+  H5::DataSpace space(cols == 1 ? 1 : 2, dims);
+  H5::DataSet ds = impl_->file->createDataSet(path, H5::PredType::NATIVE_DOUBLE, space);
+  ds.write(data.data(), H5::PredType::NATIVE_DOUBLE);
+  string_attr(ds, "unit", unit);
+}
+
+void ResultsFile::set_attribute(const std::string& path, const std::string& name,
+                                const std::string& value) {
+  if (path == "/") {
+    H5::Group root = impl_->file->openGroup("/");
+    string_attr(root, name, value);
+  } else {
+    H5::DataSet ds = impl_->file->openDataSet(path);
+    string_attr(ds, name, value);
+  }
+}
+
+void ResultsFile::flush() {
+  auto& s = *impl_;
+  for (auto& p : s.probes) {
+    append_rows(p.time, p.buf_t.data(), p.buf_t.size(), H5::PredType::NATIVE_DOUBLE);
+    for (std::size_t i = 0; i < p.values.size(); ++i)
+      append_rows(p.values[i], p.buf_v[i].data(), p.buf_v[i].size(), H5::PredType::NATIVE_DOUBLE);
+    p.buf_t.clear();
+    for (auto& v : p.buf_v) v.clear();
+  }
+  s.file->flush(H5F_SCOPE_GLOBAL);
+  if (!s.snapshots || s.times.empty()) return;
+
+  // XDMF sidecar: a temporal collection, each step a hyperslab of the extendible datasets.
+  const std::string h5name = std::filesystem::path(path_).filename().string();
+  const std::size_t n_out = s.times.size();
+  auto slab = [&](const std::string& ds, std::size_t step, int comps) {
+    std::ostringstream os;
+    os << "<DataItem ItemType=\"HyperSlab\" Dimensions=\"" << s.points << " " << comps
+       << "\" Type=\"HyperSlab\">\n"
+       << "  <DataItem Dimensions=\"3 3\" Format=\"XML\">" << step << " 0 0 1 1 1 1 " << s.points
+       << " " << comps << "</DataItem>\n"
+       << "  <DataItem Dimensions=\"" << n_out << " " << s.points << " " << comps
+       << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5name << ":/snapshots/"
+       << ds << "</DataItem>\n</DataItem>\n";
+    return os.str();
+  };
+  std::ostringstream x;
+  x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n<Domain>\n"
+    << "<Grid Name=\"snapshots\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (std::size_t k = 0; k < n_out; ++k) {
+    x << "<Grid Name=\"t" << k << "\" GridType=\"Uniform\">\n<Time Value=\"" << s.times[k]
+      << "\"/>\n";
+    if (s.polyline)
+      x << "<Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" NumberOfElements=\""
+        << s.segments << "\">\n<DataItem Dimensions=\"" << s.segments
+        << " 2\" NumberType=\"Int\" Format=\"HDF\">" << h5name
+        << ":/snapshots/topology</DataItem>\n</Topology>\n";
+    else
+      x << "<Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << s.points << "\"/>\n";
+    x << "<Geometry GeometryType=\"XYZ\">\n" << slab("positions", k, 3) << "</Geometry>\n";
+    for (const auto& f : s.fields)
+      x << "<Attribute Name=\"" << f.name << "\" AttributeType=\""
+        << (f.components == 1 ? "Scalar" : "Vector") << "\" Center=\"Node\">\n"
+        << slab(f.name, k, f.components) << "</Attribute>\n";
+    x << "</Grid>\n";
+  }
+  x << "</Grid>\n</Domain>\n</Xdmf>\n";
+  const std::string xmf = path_.substr(0, path_.size() - 3) + ".xdmf";
+  const std::string tmp = xmf + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << x.str();
+  }
+  std::filesystem::rename(tmp, xmf);
+}
+
+}  // namespace fsi

@@ -1,0 +1,106 @@
+#include "common/summary.hpp"
+
+#include "common/error.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+namespace fsi {
+
+std::vector<std::string> active_effects(const Case& c) {
+  std::vector<std::string> e;
+  if (c.has_fluid()) {
+    e.push_back("fluid");
+    if (c.gravity.norm() > 0.0) e.push_back("gravity");
+    if (c.fluid->kinematic_viscosity_m2_s > 0.0) e.push_back("viscosity");
+  }
+  if (c.motion.active()) e.push_back("roll-motion");
+  if (c.has_structure()) {
+    e.push_back("elastic-structure");
+    if (c.structure.rayleigh_alpha1 > 0.0 || c.structure.rayleigh_alpha2 > 0.0)
+      e.push_back("rayleigh-damping");
+    if (c.structure.gravity && c.gravity.norm() > 0.0) e.push_back("structure-gravity");
+    if (!c.loads.empty() && !c.has_fluid()) e.push_back("prescribed-loads");
+  }
+  if (c.coupled()) e.push_back("coupling");
+  return e;
+}
+
+std::vector<std::string> needed_processes(const Case& c) {
+  if (c.coupled()) return {"fsi-coupler", "fsi-fluid", "fsi-structure"};
+  if (c.has_fluid()) return {"fsi-fluid"};
+  if (c.has_structure()) return {"fsi-structure"};
+  return {};
+}
+
+std::string json_escape(const std::string& s) {
+  std::ostringstream os;
+  for (char ch : s) {
+    switch (ch) {
+    case '"': os << "\\\""; break;
+    case '\\': os << "\\\\"; break;
+    case '\n': os << "\\n"; break;
+    case '\t': os << "\\t"; break;
+    default:
+      if (static_cast<unsigned char>(ch) < 0x20)
+        os << "\\u" << std::hex << std::setw(4) << std::setfill('0') << int(ch) << std::dec;
+      else
+        os << ch;
+    }
+  }
+  return os.str();
+}
+
+namespace {
+std::string number(double v) {
+  if (!std::isfinite(v)) return "null";
+  std::ostringstream os;
+  os << std::setprecision(10) << v;
+  return os.str();
+}
+std::string list(const std::vector<std::string>& v) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", \"" : "\"") + json_escape(v[i]) + "\"";
+  return s + "]";
+}
+std::string object(const std::map<std::string, double>& m) {
+  std::string s = "{";
+  bool first = true;
+  for (const auto& [k, v] : m) {
+    s += (first ? "\"" : ", \"") + json_escape(k) + "\": " + number(v);
+    first = false;
+  }
+  return s + "}";
+}
+}  // namespace
+
+void RunSummary::write(const std::string& path) const {
+  std::ostringstream os;
+  os << "{\n"
+     << "  \"case\": \"" << json_escape(case_name) << "\",\n"
+     << "  \"status\": \"" << json_escape(status) << "\",\n";
+  if (!error.empty()) os << "  \"error\": \"" << json_escape(error) << "\",\n";
+  os << "  \"effects\": " << list(effects) << ",\n"
+     << "  \"processes\": " << list(processes) << ",\n"
+     << "  \"counts\": " << object(counts) << ",\n"
+     << "  \"steps\": " << steps << ",\n"
+     << "  \"simulated_time_s\": " << number(simulated_time_s) << ",\n"
+     << "  \"wall_time_s\": " << number(wall_time_s) << ",\n"
+     << "  \"module_wall_s\": " << object(module_wall_s) << ",\n"
+     << "  \"figures\": " << object(figures) << "\n}\n";
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    FSI_CHECK(out, "cannot write " << tmp << " (is the results folder writable?)");
+    out << os.str();
+    out.flush();
+    FSI_CHECK(out, "writing " << tmp << " failed (disk full?)");
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+}  // namespace fsi

@@ -1,0 +1,108 @@
+#include "coupler/launch.hpp"
+
+#include "common/case_reader.hpp"
+#include "common/error.hpp"
+#include "common/summary.hpp"
+
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <unistd.h>
+
+namespace fsi {
+
+namespace fs = std::filesystem;
+
+std::string prepare_results_dir(const std::string& out_dir) {
+  std::error_code ec;
+  std::string moved;
+  if (fs::exists(out_dir, ec)) {
+    FSI_CHECK(fs::is_directory(out_dir, ec),
+              "--out " << out_dir << " exists and is not a folder; choose another --out");
+    if (!fs::is_empty(out_dir, ec)) {
+      const std::time_t now = std::time(nullptr);
+      char stamp[32];
+      std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
+      moved = out_dir + "." + stamp;
+      for (int i = 1; fs::exists(moved, ec); ++i) moved = out_dir + "." + stamp + "-" + std::to_string(i);
+      fs::rename(out_dir, moved, ec);
+      FSI_CHECK(!ec, "cannot move the previous results " << out_dir << " aside to " << moved
+                                                         << ": " << ec.message());
+    }
+  }
+  fs::create_directories(out_dir, ec);
+  FSI_CHECK(!ec && fs::is_directory(out_dir),
+            "cannot create results folder " << out_dir << ": " << ec.message()
+                                            << "; choose a writable --out");
+  // Refuse an unwritable folder before any computation starts.
+  const fs::path probe = fs::path(out_dir) / ".write-test";
+  {
+    std::ofstream t(probe);
+    t << "ok\n";
+    t.flush();
+    FSI_CHECK(t.good(), "results folder " << out_dir << " is not writable (or the disk is full)"
+                                          << "; choose a writable --out");
+  }
+  fs::remove(probe, ec);
+  return moved;
+}
+
+namespace {
+
+std::string executable_dir() {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string(".") : self.parent_path().string();
+}
+
+std::string join(const std::vector<std::string>& v, const char* sep) {
+  std::string s;
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? sep : "") + v[i];
+  return s;
+}
+
+}  // namespace
+
+int launch(const LaunchOptions& o) {
+  const Case scene = read_case(o.case_path, o.overrides);
+  const auto effects = active_effects(scene);
+  const auto processes = needed_processes(scene);
+  FSI_CHECK(!processes.empty(), o.case_path << ": the scene declares neither fluid "
+                                               "([[fluid_block]]) nor elastic beams ([[beam]]); "
+                                               "there is nothing to simulate");
+  const std::string moved = prepare_results_dir(o.out_dir);
+  if (!moved.empty()) std::cout << "[launch] previous results moved to " << moved << "\n";
+  {
+    std::ofstream out(fs::path(o.out_dir) / "case.resolved.toml");
+    out << "# Resolved case: " << scene.file << " with every default filled in\n";
+    for (const auto& s : o.overrides) out << "# --set " << s << "\n";
+    out << scene.resolved_toml << "\n";
+  }
+  std::cout << "[launch] case " << scene.name << " (" << scene.file << ")\n"
+            << "[launch] effects: " << join(effects, ", ") << "\n"
+            << "[launch] processes: " << join(processes, ", ") << "\n"
+            << "[launch] results: " << o.out_dir << std::endl;
+
+  FSI_CHECK(processes.size() == 1,
+            o.case_path << ": this scene couples fluid and elastic beams, which needs the "
+                           "fsi-coupler schedule of the coupling issue; it is not implemented in "
+                           "this version. Run a fluid-only or structure-only scene instead");
+  const std::string exe = executable_dir() + "/" + processes.front();
+  FSI_CHECK(access(exe.c_str(), X_OK) == 0,
+            exe << " is not built; run ./fsi run (which builds) or cmake --build build");
+  std::vector<std::string> args{processes.front(), "run", "--case", o.case_path, "--out",
+                                o.out_dir};
+  for (const auto& s : o.overrides) args.insert(args.end(), {"--set", s});
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::cout.flush();
+  execv(exe.c_str(), argv.data());
+  FSI_FAIL("cannot start " << exe << ": " << std::strerror(errno));
+}
+
+}  // namespace fsi

@@ -1,0 +1,111 @@
+#!/usr/bin/env bash
+# fsi — the one entry point: set-up (Debian packages, CMake build) and the subcommands.
+#   ./fsi run [CASE_DIR] [--out DIR] [--set KEY=VALUE]...   run a scene (default: see DEFAULT_CASE)
+#   ./fsi test [--sanitize]                                  build and run the test suite (ctest)
+#   ./fsi plot RESULTS_DIR                                   redraw the plots of a run
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+DEFAULT_CASE="cases/roof-beam-step"
+PY=/usr/bin/python3   # Debian's python, which sees python3-numpy/matplotlib/h5py
+
+# Debian 12 packages the build, the tests and the plots need.
+PACKAGES=(cmake ninja-build g++ pkg-config libeigen3-dev libzmq3-dev cppzmq-dev libhdf5-dev
+  libtomlplusplus-dev libcli11-dev libspdlog-dev libgtest-dev libfftw3-dev
+  python3 python3-numpy python3-matplotlib python3-h5py python3-zmq)
+
+usage() {
+  cat <<USAGE
+usage: ./fsi <command> [options]
+  run [CASE_DIR] [--out DIR] [--set KEY=VALUE]...  run a scene (default $DEFAULT_CASE)
+  test [--sanitize]                                build and run the test suite
+  plot RESULTS_DIR                                 redraw the plots of a run
+USAGE
+}
+
+die() { echo "fsi: $*" >&2; exit 2; }
+
+ensure_packages() {
+  local missing=()
+  local status
+  for p in "${PACKAGES[@]}"; do
+    status=$(dpkg-query -W -f='${db:Status-Status}' "$p" 2>/dev/null || true)
+    [[ "$status" == "installed" ]] || missing+=("$p")
+  done
+  [[ ${#missing[@]} -eq 0 ]] && return 0
+  echo "fsi: installing missing Debian packages: ${missing[*]}"
+  if [[ $(id -u) -ne 0 ]]; then
+    die "these packages are missing and installing them needs root: ${missing[*]}
+     run as root, or: sudo apt-get install -y ${missing[*]}"
+  fi
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq || die "apt-get update failed (is the Debian mirror reachable?)"
+  apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null \
+    || die "apt-get install failed for: ${missing[*]}"
+}
+
+# build DIR [cmake options...]: configure once, then rebuild incrementally.
+build() {
+  local dir="$1"; shift
+  if [[ ! -f "$dir/build.ninja" ]]; then
+    cmake -S "$ROOT" -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release "$@" >"$dir.configure.log" 2>&1 \
+      || { cat "$dir.configure.log" >&2; die "CMake configure failed (log: $dir.configure.log)"; }
+  fi
+  local jobs; jobs=$(nproc)
+  cmake --build "$dir" -j "$jobs" >"$dir.build.log" 2>&1 \
+    || { tail -n 60 "$dir.build.log" >&2; die "build failed (full log: $dir.build.log)"; }
+}
+
+cmd="${1:-}"
+[[ -n "$cmd" ]] || { usage; exit 2; }
+shift
+
+case "$cmd" in
+  run)
+    ensure_packages
+    mkdir -p "$ROOT/build"
+    build "$ROOT/build"
+    case_dir="$DEFAULT_CASE"
+    if [[ $# -gt 0 && "$1" != --* ]]; then case_dir="$1"; shift; fi
+    out=""
+    args=()
+    while [[ $# -gt 0 ]]; do
+      case "$1" in
+        --out) [[ $# -ge 2 ]] || die "--out needs a folder"; out="$2"; shift 2 ;;
+        --out=*) out="${1#--out=}"; shift ;;
+        --set) [[ $# -ge 2 ]] || die "--set needs KEY=VALUE"; args+=(--set "$2"); shift 2 ;;
+        --set=*) args+=(--set "${1#--set=}"); shift ;;
+        *) die "run: unknown option '$1'
+$(usage)" ;;
+      esac
+    done
+    [[ -n "$out" ]] || out="results/$(basename "${case_dir%/}")"
+    rc=0
+    "$ROOT/build/bin/fsi-coupler" launch "$case_dir" --out "$out" "${args[@]}" || rc=$?
+    if [[ -f "$out/summary.json" ]]; then
+      "$PY" "$ROOT/post/plot.py" "$out" || echo "fsi: plotting failed (results are intact in $out)" >&2
+    fi
+    exit $rc
+    ;;
+  test)
+    ensure_packages
+    dir="$ROOT/build"
+    opts=()
+    while [[ $# -gt 0 ]]; do
+      case "$1" in
+        --sanitize) dir="$ROOT/build-sanitize"; opts=(-DFSI_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo); shift ;;
+        *) die "test: unknown option '$1'" ;;
+      esac
+    done
+    mkdir -p "$dir"
+    build "$dir" "${opts[@]}"
+    cd "$dir"
+    ctest --output-on-failure -j "$(nproc)" --timeout 600
+    ;;
+  plot)
+    [[ $# -eq 1 ]] || die "plot needs RESULTS_DIR"
+    exec "$PY" "$ROOT/post/plot.py" "$1"
+    ;;
+  -h|--help|help) usage ;;
+  *) echo "fsi: unknown command '$cmd'" >&2; usage >&2; exit 2 ;;
+esac

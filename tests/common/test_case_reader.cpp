@@ -1,0 +1,153 @@
+// Scene reader: validation messages (exact texts the user sees), defaults, overrides, docs.
+#include "common/case_reader.hpp"
+#include "common/error.hpp"
+
+#include <fstream>
+#include <gtest/gtest.h>
+#include <regex>
+#include <sstream>
+
+namespace {
+
+const char* kBeamCase = R"(name = "t"
+[structure]
+analysis = "static"
+
+[[beam]]
+name = "roof"
+start = [0.0, 0.0]
+end = [0.9, 0.0]
+thickness = 0.004
+youngs_modulus = 40e9
+density = 1800.0
+)";
+
+std::string error_of(const std::string& text, const std::vector<std::string>& sets = {}) {
+  try {
+    (void)fsi::read_case_text(text, "cases/x/case.toml", sets);
+  } catch (const fsi::Error& e) {
+    return e.what();
+  }
+  return "<no error>";
+}
+
+}  // namespace
+
+TEST(CaseReader, ReadsBeamSceneWithDefaults) {
+  const fsi::Case c = fsi::read_case_text(kBeamCase, "cases/x/case.toml");
+  ASSERT_EQ(c.beams.size(), 1u);
+  EXPECT_DOUBLE_EQ(c.beams[0].length(), 0.9);
+  EXPECT_EQ(c.beams[0].elements, 100);          // documented default
+  EXPECT_EQ(c.beams[0].support_start, fsi::Support::Pinned);
+  EXPECT_DOUBLE_EQ(c.time.dt_s, 1e-4);
+  EXPECT_EQ(c.structure.solver, "beam-fem");
+  EXPECT_FALSE(c.has_fluid());
+  EXPECT_TRUE(c.has_structure());
+  // Resolved text carries the defaults and reads back to the same case.
+  EXPECT_NE(c.resolved_toml.find("elements = 100"), std::string::npos);
+  const fsi::Case again = fsi::read_case_text(c.resolved_toml, "resolved.toml");
+  EXPECT_EQ(again.resolved_toml, c.resolved_toml);
+}
+
+TEST(CaseReader, UnknownKeyNamesFileLineAndNearestKey) {
+  std::string text = kBeamCase;
+  text += "thicknes = 0.1\n";  // line 12, inside [[beam]]
+  EXPECT_EQ(error_of(text),
+            "unknown key \"beam.0.thicknes\" (cases/x/case.toml:12); did you mean "
+            "\"beam.0.thickness\"?");
+  EXPECT_EQ(error_of("[fluid]\nl00 = 0.004\n"),
+            "unknown key \"fluid.l00\" (cases/x/case.toml:2); did you mean \"fluid.l0\"?");
+  EXPECT_EQ(error_of("[tme]\nend = 1.0\n"),
+            "unknown key \"tme\" (cases/x/case.toml:1); did you mean \"time\"?");
+}
+
+TEST(CaseReader, NegativeThicknessNamesKeyValueAndRange) {
+  std::string text = kBeamCase;
+  text = std::regex_replace(text, std::regex("thickness = 0.004"), "thickness = -0.004");
+  EXPECT_EQ(error_of(text),
+            "beam.0.thickness must be > 0 [m], got -0.004 (cases/x/case.toml:9)");
+}
+
+TEST(CaseReader, WrongTypeNamesExpectedType) {
+  EXPECT_EQ(error_of("[time]\ndt = \"fast\"\n"),
+            "time.dt must be a number [s], got a string \"fast\" (cases/x/case.toml:2)");
+  EXPECT_EQ(error_of("[coupling]\nk = 2.5\n"),
+            "coupling.k must be an integer, got a number 2.5 (cases/x/case.toml:2)");
+}
+
+TEST(CaseReader, UnknownChoiceListsValidOnes) {
+  EXPECT_EQ(error_of("[motion]\nkind = \"pitch\"\n"),
+            "motion.kind: unknown value \"pitch\" (cases/x/case.toml:2); valid choices are: "
+            "none, roll");
+}
+
+TEST(CaseReader, MissingRequiredKey) {
+  EXPECT_EQ(error_of("[[beam]]\nname = \"a\"\n"),
+            "missing required key \"beam.0.start\" (cases/x/case.toml); add beam.0.start = "
+            "<[x, y] [m]>");
+}
+
+TEST(CaseReader, OverridesAreCheckedLikeTheFile) {
+  const fsi::Case c = fsi::read_case_text(kBeamCase, "cases/x/case.toml",
+                                          {"beam.0.elements=229", "structure.solver=modal"});
+  EXPECT_EQ(c.beams[0].elements, 229);
+  EXPECT_EQ(c.structure.solver, "modal");
+  EXPECT_EQ(error_of(kBeamCase, {"beam.0.thickness=-1"}),
+            "beam.0.thickness must be > 0 [m], got -1 (--set beam.0.thickness=-1)");
+  EXPECT_EQ(error_of(kBeamCase, {"time.dtt=1"}),
+            "unknown key \"time.dtt\" (--set time.dtt=1); did you mean \"time.dt\"?");
+  EXPECT_EQ(error_of(kBeamCase, {"fluid.l0"}),
+            "--set fluid.l0: expected KEY=VALUE, e.g. --set fluid.l0=0.005");
+}
+
+TEST(CaseReader, TimeMustBeWholeSteps) {
+  EXPECT_EQ(error_of("[time]\nend = 1.0\ndt = 3e-4\n"),
+            "time.end (1 s) must be a whole number of time.dt (0.0003 s); change it to 0.9999 s");
+}
+
+TEST(CaseReader, SyntaxErrorNamesLine) {
+  const std::string e = error_of("[time]\nend = = 1\n");
+  EXPECT_EQ(e.rfind("cases/x/case.toml:2:", 0), 0u) << e;
+  EXPECT_NE(e.find("TOML syntax error"), std::string::npos) << e;
+}
+
+TEST(CaseReader, MissingFile) {
+  try {
+    (void)fsi::read_case("cases/does-not-exist");
+    FAIL() << "expected an error";
+  } catch (const fsi::Error& e) {
+    EXPECT_STREQ(e.what(),
+                 "case file not found: cases/does-not-exist/case.toml (give a case folder "
+                 "containing case.toml, e.g. cases/roof-beam-step)");
+  }
+}
+
+TEST(CaseReader, ProbeAndJointReferencesAreChecked) {
+  std::string text = kBeamCase;
+  text += "[[probe]]\nname = \"S1\"\nkind = \"displacement\"\nbeam = \"wall\"\n";
+  EXPECT_EQ(error_of(text), "probe.0.beam: no beam named \"wall\" (cases/x/case.toml:15); beams "
+                            "are: roof");
+}
+
+TEST(CaseReader, EveryCaseInTheRepositoryReads) {
+  // Smoke: every shipped scene passes validation.
+  for (const char* name : {"roof-beam-step", "roof-beam-modes", "lateral-wall-static"}) {
+    SCOPED_TRACE(name);
+    EXPECT_NO_THROW((void)fsi::read_case(std::string(FSI_SOURCE_DIR) + "/cases/" + name));
+  }
+}
+
+TEST(CaseFormatDoc, DocumentsEveryKey) {
+  std::ifstream in(std::string(FSI_SOURCE_DIR) + "/docs/case-format.md");
+  ASSERT_TRUE(in.good());
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string doc = ss.str();
+  const auto keys = fsi::case_schema_keys();
+  EXPECT_GT(keys.size(), 60u);
+  for (const auto& k : keys) {
+    if (k == "time" || k == "motion" || k == "fluid" || k == "structure" || k == "coupling")
+      continue;  // tables: documented by their headings
+    EXPECT_NE(doc.find("`" + k + "`"), std::string::npos) << "docs/case-format.md lacks `" << k << "`";
+  }
+}

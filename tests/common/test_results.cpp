@@ -1,0 +1,74 @@
+// Results writer: the HDF5 layout other tools read, the case attributes, the XDMF sidecar.
+#include "common/case_reader.hpp"
+#include "common/results.hpp"
+#include "common/summary.hpp"
+
+#include <H5Cpp.h>
+#include <filesystem>
+#include <fstream>
+#include <gtest/gtest.h>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace {
+std::vector<double> read_1d(H5::H5File& f, const std::string& path) {
+  H5::DataSet ds = f.openDataSet(path);
+  hsize_t n = 0;
+  ds.getSpace().getSimpleExtentDims(&n);
+  std::vector<double> v(n);
+  ds.read(v.data(), H5::PredType::NATIVE_DOUBLE);
+  return v;
+}
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+}  // namespace
+
+TEST(Results, ProbesSnapshotsAndCaseAttributes) {
+  const fs::path dir = fs::temp_directory_path() / "fsi-test-results";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fsi::Case c = fsi::read_case_text("name = \"r\"\n[time]\ndt = 0.5\nend = 2.5\noutput_interval = 0.5\n", "x.toml");
+  {
+    fsi::ResultsFile f((dir / "structure.h5").string(), c, "structure");
+    const int p = f.add_probe("S1", {{"displacement", "m"}});
+    f.define_snapshots(3, {{"displacement", "m", 3}}, {{{0, 1}}, {{1, 2}}});
+    for (int n = 0; n < 5; ++n) f.record(p, 0.5 * n, {1e-3 * n});
+    std::vector<double> pos{0, 0, 1, 0, 2, 0}, d(9, 0.25);
+    f.write_snapshot(0.0, pos, {d.data()});
+    f.flush();
+    f.record(p, 2.5, {5e-3});
+    f.write_snapshot(2.5, pos, {d.data()});
+  }  // destructor flushes the rest
+  H5::H5File f((dir / "structure.h5").string(), H5F_ACC_RDONLY);
+  EXPECT_EQ(read_1d(f, "/probes/S1/time"), (std::vector<double>{0, 0.5, 1, 1.5, 2, 2.5}));
+  EXPECT_DOUBLE_EQ(read_1d(f, "/probes/S1/displacement")[5], 5e-3);
+  EXPECT_EQ(read_1d(f, "/snapshots/time").size(), 2u);
+  H5::Group root = f.openGroup("/");
+  ASSERT_TRUE(root.attrExists("case"));
+  ASSERT_TRUE(root.attrExists("time.dt"));
+  double dt = 0;
+  root.openAttribute("time.dt").read(H5::PredType::NATIVE_DOUBLE, &dt);
+  EXPECT_DOUBLE_EQ(dt, 0.5);
+  const std::string xdmf = slurp(dir / "structure.xdmf");
+  EXPECT_NE(xdmf.find("CollectionType=\"Temporal\""), std::string::npos);
+  EXPECT_NE(xdmf.find("structure.h5:/snapshots/positions"), std::string::npos);
+  EXPECT_NE(xdmf.find("<Time Value=\"2.5\"/>"), std::string::npos);
+}
+
+TEST(Summary, WritesJsonAtomically) {
+  const fs::path p = fs::temp_directory_path() / "fsi-test-summary.json";
+  fsi::RunSummary s;
+  s.case_name = "a\"b";
+  s.status = "completed";
+  s.counts["nodes"] = 230;
+  s.write(p.string());
+  const std::string j = slurp(p);
+  EXPECT_NE(j.find("\"case\": \"a\\\"b\""), std::string::npos) << j;
+  EXPECT_NE(j.find("\"nodes\": 230"), std::string::npos) << j;
+  EXPECT_FALSE(fs::exists(p.string() + ".tmp"));
+}

@@ -1,0 +1,19 @@
+# fsi_structure: the structural participant as a library (2D Euler-Bernoulli frame FEM, modal
+# analysis, Newmark and modal-superposition time integrators, solver registry). The thin
+# fsi-structure executable (main.cpp) and the tests link this library.
+add_library(fsi_structure
+  frame_element.cpp
+  frame_model.cpp
+  modal_analysis.cpp
+  static_analysis.cpp
+  newmark_solver.cpp
+  modal_solver.cpp
+  registry.cpp
+)
+target_include_directories(fsi_structure PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(fsi_structure PUBLIC fsi_common Eigen3::Eigen)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
+  add_executable(fsi-structure main.cpp)
+  target_link_libraries(fsi-structure PRIVATE fsi_structure CLI11::CLI11)
+endif()

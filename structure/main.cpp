@@ -1,0 +1,288 @@
+// fsi-structure: the structural participant.
+//   fsi-structure modes --case CASE [--beam NAME] [--support KIND] [--count N] [--json]
+//   fsi-structure run --case CASE --out DIR [--set KEY=VALUE]...   (what ./fsi run starts)
+// A structure-only scene runs its `structure.analysis` ("transient", "static" or "modes") with
+// the prescribed loads of its [[load]] tables and writes structure.h5 and summary.json.
+#include "common/case_reader.hpp"
+#include "common/error.hpp"
+#include "common/results.hpp"
+#include "common/summary.hpp"
+#include "structure/frame_model.hpp"
+#include "structure/modal_analysis.hpp"
+#include "structure/registry.hpp"
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <spdlog/spdlog.h>
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using fsi::structure::FrameModel;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+fsi::Support parse_support_name(const std::string& s) {
+  if (s == "clamped") return fsi::Support::Clamped;
+  if (s == "pinned") return fsi::Support::Pinned;
+  if (s == "free") return fsi::Support::Free;
+  FSI_FAIL("--support: unknown value \"" << s << "\"; valid choices are: clamped, pinned, free");
+}
+
+struct ModesOptions {
+  std::string case_path, beam, support;
+  int count = 6;
+  bool json = false;
+  std::vector<std::string> overrides;
+};
+
+int run_modes(const ModesOptions& o) {
+  const fsi::Case scene = fsi::read_case(o.case_path, o.overrides);
+  FSI_CHECK(scene.has_structure(), o.case_path << " has no [[beam]]: nothing to analyse");
+  std::vector<fsi::BeamSpec> beams = scene.beams;
+  std::vector<fsi::JointSpec> joints = scene.joints;
+  if (!o.beam.empty()) {  // a beam named alone is analysed with its own end supports
+    beams = {scene.beam(o.beam)};
+    joints.clear();
+  }
+  if (!o.support.empty())
+    for (auto& b : beams) b.support_start = b.support_end = parse_support_name(o.support);
+  const FrameModel model(beams, joints);
+  const auto modes = fsi::structure::compute_modes(model, o.count);
+  const std::string label = o.beam.empty() ? std::string("all") : o.beam;
+  if (o.json) {
+    std::cout << "{\"beam\": \"" << fsi::json_escape(label) << "\", \"frequencies_hz\": [";
+    for (int i = 0; i < modes.count(); ++i)
+      std::cout << (i ? ", " : "") << std::setprecision(10) << modes.frequency_hz[i];
+    std::cout << "], \"kinds\": [";
+    for (int i = 0; i < modes.count(); ++i)
+      std::cout << (i ? ", " : "") << "\""
+                << (fsi::structure::axial_fraction(model, modes.shapes.col(i), 0) > 0.5
+                        ? "axial"
+                        : "bending")
+                << "\"";
+    std::cout << "]}\n";
+  } else {
+    std::cout << "natural frequencies of " << label << " (" << model.node_count() << " nodes, "
+              << model.dof_count() << " DOFs)\n";
+    for (int i = 0; i < modes.count(); ++i)
+      std::cout << std::setw(4) << i + 1 << std::setw(14) << std::fixed << std::setprecision(4)
+                << modes.frequency_hz[i] << " Hz  "
+                << (fsi::structure::axial_fraction(model, modes.shapes.col(i), 0) > 0.5
+                        ? "axial"
+                        : "bending")
+                << "\n";
+  }
+  return 0;
+}
+
+struct DisplacementProbe {
+  int handle, beam;
+  double s;
+  fsi::Vec2 normal;
+};
+
+/// Outward-normal displacement [m] of a probe point.
+double probe_value(const FrameModel& model, const DisplacementProbe& p, const Eigen::VectorXd& u) {
+  return model.displacement_at(u, p.beam, p.s).dot(p.normal);
+}
+
+void write_mesh(fsi::ResultsFile& out, const fsi::StructureMesh& mesh) {
+  std::vector<double> nodes, elements;
+  for (const auto& x : mesh.nodes) nodes.insert(nodes.end(), {x.x(), x.y()});
+  for (const auto& e : mesh.elements) elements.insert(elements.end(), {double(e[0]), double(e[1])});
+  out.write_array("/mesh/nodes", nodes, mesh.nodes.size(), 2, "m");
+  out.write_array("/mesh/elements", elements, mesh.elements.size(), 2, "1");
+}
+
+void write_snapshot(fsi::ResultsFile& out, const fsi::StructureMesh& mesh, double t,
+                    const fsi::NodalState& st) {
+  const auto n = mesh.nodes.size();
+  std::vector<double> pos(2 * n), disp(3 * n), vel(3 * n), rot(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    pos[2 * i] = mesh.nodes[i].x() + st.displacement[3 * i];
+    pos[2 * i + 1] = mesh.nodes[i].y() + st.displacement[3 * i + 1];
+    disp[3 * i] = st.displacement[3 * i];
+    disp[3 * i + 1] = st.displacement[3 * i + 1];
+    disp[3 * i + 2] = 0.0;
+    vel[3 * i] = st.velocity[3 * i];
+    vel[3 * i + 1] = st.velocity[3 * i + 1];
+    vel[3 * i + 2] = 0.0;
+    rot[i] = st.displacement[3 * i + 2];
+  }
+  out.write_snapshot(t, pos, {disp.data(), vel.data(), rot.data()});
+}
+
+int run_scene(const std::string& case_path, const std::string& out_dir,
+              const std::vector<std::string>& overrides) {
+  const auto wall0 = Clock::now();
+  const fsi::Case scene = fsi::read_case(case_path, overrides);
+  fsi::RunSummary summary;
+  summary.case_name = scene.name;
+  summary.effects = fsi::active_effects(scene);
+  summary.processes = {"fsi-structure"};
+  const std::string summary_path = (std::filesystem::path(out_dir) / "summary.json").string();
+  summary.write(summary_path);
+  try {
+    FSI_CHECK(scene.has_structure(), case_path << " has no [[beam]]: nothing for fsi-structure");
+    FSI_CHECK(!scene.has_fluid(), case_path << " has fluid: run it with ./fsi run, which starts "
+                                               "the processes it needs");
+    auto t = Clock::now();
+    const FrameModel model(scene.beams, scene.joints);
+    const auto& mesh = model.mesh();
+    summary.counts = {{"nodes", double(mesh.node_count())},
+                      {"elements", double(mesh.elements.size())},
+                      {"dofs", double(model.dof_count())}};
+    fsi::ResultsFile out((std::filesystem::path(out_dir) / "structure.h5").string(), scene,
+                         "structure");
+    write_mesh(out, mesh);
+    std::vector<DisplacementProbe> probes;
+    for (const auto& p : scene.probes) {
+      FSI_CHECK(p.kind == "displacement",
+                "probe " << p.name << ": a structure-only scene has no fluid, so only "
+                                      "displacement probes apply (kind = \"displacement\")");
+      const int b = model.beam_index(p.beam);
+      probes.push_back({out.add_probe(p.name, {{"displacement", "m"}}), b, p.s,
+                        scene.beams[b].outward_normal()});
+    }
+    summary.module_wall_s["assembly"] = seconds_since(t);
+    spdlog::info("{} nodes, {} elements, {} DOFs; analysis {}", mesh.node_count(),
+                 mesh.elements.size(), model.dof_count(), scene.structure.analysis);
+
+    if (scene.structure.analysis == "modes") {
+      t = Clock::now();
+      const auto modes = fsi::structure::compute_modes(model, scene.structure.modes);
+      summary.module_wall_s["modal_analysis"] = seconds_since(t);
+      const Eigen::MatrixXd nodal = modes.nodal_shapes(model);
+      std::vector<double> f(modes.frequency_hz.data(), modes.frequency_hz.data() + modes.count());
+      out.write_array("/modes/frequencies", f, f.size(), 1, "Hz");
+      const Eigen::MatrixXd shapes_t = nodal.transpose();  // modes x nodal values
+      std::vector<double> shapes(shapes_t.size());
+      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+          shapes.data(), shapes_t.rows(), shapes_t.cols()) = shapes_t;
+      out.write_array("/modes/shapes", shapes, shapes_t.rows(), shapes_t.cols(), "1");
+      for (int i = 0; i < modes.count(); ++i) {
+        spdlog::info("mode {:2d}: {:10.4f} Hz", i + 1, modes.frequency_hz[i]);
+        summary.figures["f" + std::to_string(i + 1) + "_hz"] = modes.frequency_hz[i];
+      }
+    } else {
+      auto solver = fsi::structure::make_structure_solver(scene.structure.solver, model,
+                                                          scene.structure);
+      const std::vector<fsi::ResultsFile::Field> fields{
+          {"displacement", "m", 3}, {"velocity", "m/s", 3}, {"rotation", "rad", 1}};
+      out.define_snapshots(mesh.node_count(), fields, mesh.elements);
+      const int energy = out.add_probe("energy", {{"energy", "J"}});
+      auto sample = [&](double time) {
+        const auto& st = solver->state();
+        for (const auto& p : probes) out.record(p.handle, time, {probe_value(model, p, st.displacement)});
+        out.record(energy, time, {solver->energy()});
+      };
+      if (scene.structure.analysis == "static") {
+        std::vector<fsi::LoadSpec> full = scene.loads;  // static: loads at full value
+        for (auto& l : full) l.time = "constant";
+        t = Clock::now();
+        solver->solve_static(model.external_loads(full, 0.0, scene.structure, scene.gravity));
+        summary.module_wall_s["solve"] = seconds_since(t);
+        sample(0.0);
+        write_snapshot(out, mesh, 0.0, solver->state());
+        for (std::size_t i = 0; i < probes.size(); ++i)  // probes[i] is scene.probes[i]
+          summary.figures[scene.probes[i].name + "_m"] =
+              probe_value(model, probes[i], solver->state().displacement);
+      } else {
+        const double dt = scene.time.dt_s;
+        const long steps = scene.time.steps(), every = scene.time.output_every();
+        double t_solve = 0.0, t_out = 0.0;
+        solver->set_initial_conditions(
+            Eigen::VectorXd::Zero(model.nodal_size()), Eigen::VectorXd::Zero(model.nodal_size()),
+            model.external_loads(scene.loads, 0.0, scene.structure, scene.gravity));
+        sample(0.0);
+        write_snapshot(out, mesh, 0.0, solver->state());
+        auto last_report = Clock::now();
+        for (long n = 1; n <= steps; ++n) {
+          const double time = static_cast<double>(n) * dt;
+          t = Clock::now();
+          solver->set_loads(model.external_loads(scene.loads, time, scene.structure, scene.gravity));
+          solver->advance(dt);
+          t_solve += seconds_since(t);
+          t = Clock::now();
+          const auto& st = solver->state();
+          FSI_CHECK(st.displacement.allFinite(),
+                    "structure diverged at step " << n << " (t = " << time << " s): non-finite "
+                                                  << "displacement");
+          sample(time);
+          if (n % every == 0 || n == steps) {
+            write_snapshot(out, mesh, time, st);
+            out.flush();
+            summary.steps = n;
+            summary.simulated_time_s = time;
+          }
+          t_out += seconds_since(t);
+          if (seconds_since(last_report) > 2.0) {
+            last_report = Clock::now();
+            spdlog::info("t = {:.4f} s ({:.0f}%)", time, 100.0 * double(n) / double(steps));
+          }
+        }
+        summary.module_wall_s["solve"] = t_solve;
+        summary.module_wall_s["output"] = t_out;
+        for (std::size_t i = 0; i < probes.size(); ++i)
+          summary.figures[scene.probes[i].name + "_final_m"] =
+              probe_value(model, probes[i], solver->state().displacement);
+      }
+      summary.steps = scene.structure.analysis == "static" ? 1 : scene.time.steps();
+      summary.simulated_time_s = scene.structure.analysis == "static" ? 0.0 : scene.time.end_s;
+    }
+    out.flush();
+    summary.status = "completed";
+    summary.wall_time_s = seconds_since(wall0);
+    summary.write(summary_path);
+    spdlog::info("completed in {:.2f} s wall; results in {}", summary.wall_time_s, out_dir);
+    return 0;
+  } catch (const std::exception& e) {
+    summary.status = "failed";
+    summary.error = e.what();
+    summary.wall_time_s = seconds_since(wall0);
+    summary.write(summary_path);
+    throw;
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  spdlog::set_pattern("[structure] %v");
+  CLI::App app{"fsi-structure: 2D Euler-Bernoulli frame FEM (beam-fem, modal)"};
+  app.require_subcommand(1);
+  ModesOptions mo;
+  auto* modes = app.add_subcommand("modes", "print natural frequencies [Hz]");
+  modes->add_option("--case", mo.case_path, "case folder or case.toml")->required();
+  modes->add_option("--beam", mo.beam, "analyse this beam alone, with its own end supports");
+  modes->add_option("--support", mo.support, "override both end supports: clamped|pinned|free");
+  modes->add_option("--count", mo.count, "number of modes")->check(CLI::Range(1, 100000));
+  modes->add_flag("--json", mo.json, "print {\"beam\": ..., \"frequencies_hz\": [...]}");
+  modes->add_option("--set", mo.overrides, "override a case key: KEY=VALUE");
+  std::string case_path, out_dir;
+  std::vector<std::string> overrides;
+  auto* run = app.add_subcommand("run", "run a structure-only scene");
+  run->add_option("--case", case_path, "case folder or case.toml")->required();
+  run->add_option("--out", out_dir, "results folder (must exist)")->required();
+  run->add_option("--set", overrides, "override a case key: KEY=VALUE");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    if (*modes) return run_modes(mo);
+    return run_scene(case_path, out_dir, overrides);
+  } catch (const std::exception& e) {
+    std::cerr << "[structure] error: " << e.what() << std::endl;
+    return 1;
+  }
+}

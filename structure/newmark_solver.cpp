@@ -1,0 +1,107 @@
+#include "structure/newmark_solver.hpp"
+
+#include "common/error.hpp"
+#include "structure/static_analysis.hpp"
+
+#include <cmath>
+
+namespace fsi::structure {
+
+namespace {
+constexpr double kNewmarkTag = 1001.0;  // first entry of a saved state
+}
+
+NewmarkSolver::NewmarkSolver(FrameModel model, const StructureParams& params)
+    : model_(std::move(model)),
+      c_(model_.rayleigh_damping(params.rayleigh_alpha1, params.rayleigh_alpha2)) {
+  FSI_CHECK(params.integrator == "newmark", "structure.integrator: unknown integrator \""
+                                                << params.integrator
+                                                << "\" for beam-fem; valid choices are: newmark");
+  const int n = model_.dof_count();
+  u_ = v_ = a_ = f_ = Eigen::VectorXd::Zero(n);
+  update_nodal_state();
+}
+
+void NewmarkSolver::set_loads(const Eigen::VectorXd& nodal_loads) {
+  f_ = model_.reduce_loads(nodal_loads);
+}
+
+void NewmarkSolver::set_initial_conditions(const Eigen::VectorXd& u0, const Eigen::VectorXd& v0,
+                                           const Eigen::VectorXd& f0) {
+  u_ = model_.reduce_kinematics(u0);
+  v_ = model_.reduce_kinematics(v0);
+  f_ = model_.reduce_loads(f0);
+  a_ = Eigen::VectorXd::Zero(model_.dof_count());
+  if (model_.dof_count() > 0) {
+    Eigen::SimplicialLDLT<SparseMatrix> mass(model_.mass());
+    FSI_CHECK(mass.info() == Eigen::Success, "structure: mass matrix factorization failed");
+    const Eigen::VectorXd rhs = f_ - c_ * v_ - model_.stiffness() * u_;
+    a_ = mass.solve(rhs);
+  }
+  update_nodal_state();
+}
+
+void NewmarkSolver::solve_static(const Eigen::VectorXd& nodal_loads) {
+  const Eigen::VectorXd u = fsi::structure::solve_static(model_, nodal_loads);
+  u_ = model_.reduce_kinematics(u);
+  v_.setZero();
+  a_.setZero();
+  f_ = model_.reduce_loads(nodal_loads);
+  update_nodal_state();
+}
+
+void NewmarkSolver::advance(double dt) {
+  FSI_CHECK(dt > 0.0 && std::isfinite(dt), "structure: time step must be > 0, got " << dt);
+  if (model_.dof_count() == 0) return;
+  const double a0 = 4.0 / (dt * dt), a1 = 2.0 / dt;
+  if (dt != factored_dt_) {
+    const SparseMatrix keff = model_.stiffness() + a1 * c_ + a0 * model_.mass();
+    effective_.compute(keff);
+    FSI_CHECK(effective_.info() == Eigen::Success,
+              "structure: factorization of the Newmark effective matrix failed (dt = " << dt << ")");
+    factored_dt_ = dt;
+  }
+  const Eigen::VectorXd rhs = f_ + model_.mass() * (a0 * u_ + (4.0 / dt) * v_ + a_) +
+                              c_ * (a1 * u_ + v_);
+  const Eigen::VectorXd u_new = effective_.solve(rhs);
+  const Eigen::VectorXd a_new = a0 * (u_new - u_) - (4.0 / dt) * v_ - a_;
+  v_ += 0.5 * dt * (a_ + a_new);
+  u_ = u_new;
+  a_ = a_new;
+  update_nodal_state();
+}
+
+void NewmarkSolver::update_nodal_state() {
+  state_.displacement = model_.expand(u_);
+  state_.velocity = model_.expand(v_);
+  state_.acceleration = model_.expand(a_);
+}
+
+double NewmarkSolver::energy() const {
+  return 0.5 * v_.dot(model_.mass() * v_) + 0.5 * u_.dot(model_.stiffness() * u_);
+}
+
+std::vector<double> NewmarkSolver::save_state() const {
+  const int n = model_.dof_count();
+  std::vector<double> s;
+  s.reserve(2 + 4 * n);
+  s.push_back(kNewmarkTag);
+  s.push_back(n);
+  for (const Eigen::VectorXd* x : {&u_, &v_, &a_, &f_}) s.insert(s.end(), x->data(), x->data() + n);
+  return s;
+}
+
+void NewmarkSolver::restore_state(const std::vector<double>& s) {
+  const int n = model_.dof_count();
+  FSI_CHECK(s.size() == static_cast<std::size_t>(2 + 4 * n) && s[0] == kNewmarkTag && s[1] == n,
+            "structure: saved state does not belong to this beam-fem model (size "
+                << s.size() << ", expected " << 2 + 4 * n << ")");
+  const double* p = s.data() + 2;
+  for (Eigen::VectorXd* x : {&u_, &v_, &a_, &f_}) {
+    *x = Eigen::Map<const Eigen::VectorXd>(p, n);
+    p += n;
+  }
+  update_nodal_state();
+}
+
+}  // namespace fsi::structure

@@ -1,0 +1,52 @@
+#pragma once
+// Solver "beam-fem": direct time integration of M a + C v + K u = f(t) on the reduced DOFs of a
+// FrameModel, C = alpha1 M + alpha2 K (Rayleigh), with the Newmark average-acceleration method
+// (trapezoidal rule, beta = 1/4, gamma = 1/2; Newmark 1959, J. Eng. Mech. Div. 85(3)).
+//
+// Why this scheme: it is unconditionally stable for linear problems, second-order accurate, has
+// no numerical dissipation (amplitude of undamped modes preserved for any dt), and for linear
+// undamped problems conserves 1/2 v^T M v + 1/2 u^T K u exactly with f = 0 (to round-off): the
+// only dissipation is the physical Rayleigh damping. Its error is period elongation,
+// dT/T ~ (omega dt)^2 / 12. A step solves
+//   (K + 2/dt C + 4/dt^2 M) u_{n+1} = f_{n+1} + M (4/dt^2 u_n + 4/dt v_n + a_n) + C (2/dt u_n + v_n),
+//   a_{n+1} = 4/dt^2 (u_{n+1} - u_n) - 4/dt v_n - a_n,   v_{n+1} = v_n + dt/2 (a_n + a_{n+1}).
+// The effective matrix is factorized (SimplicialLDLT) once per distinct dt.
+// f_{n+1} is the load given by the last set_loads() (the window load of the coupling).
+
+#include "structure/frame_solver.hpp"
+
+#include <Eigen/SparseCholesky>
+
+namespace fsi::structure {
+
+class NewmarkSolver final : public FrameSolver {
+public:
+  NewmarkSolver(FrameModel model, const StructureParams& params);
+
+  std::string name() const override { return "beam-fem"; }
+  const StructureMesh& mesh() const override { return model_.mesh(); }
+  void set_loads(const Eigen::VectorXd& nodal_loads) override;
+  void advance(double dt_s) override;
+  const NodalState& state() const override { return state_; }
+  std::vector<double> save_state() const override;
+  void restore_state(const std::vector<double>& saved) override;
+  /// 1/2 v^T M v + 1/2 u^T K u [J] (per the beam width).
+  double energy() const override;
+
+  const FrameModel& model() const override { return model_; }
+  void set_initial_conditions(const Eigen::VectorXd& u0, const Eigen::VectorXd& v0,
+                              const Eigen::VectorXd& f0) override;
+  void solve_static(const Eigen::VectorXd& nodal_loads) override;
+
+private:
+  void update_nodal_state();
+
+  FrameModel model_;
+  SparseMatrix c_;
+  Eigen::VectorXd u_, v_, a_, f_;  // reduced
+  NodalState state_;
+  double factored_dt_ = 0.0;
+  Eigen::SimplicialLDLT<SparseMatrix> effective_;
+};
+
+}  // namespace fsi::structure

@@ -37,8 +37,9 @@ def amplitude_spectrum(t, y):
     yu = np.interp(tu, t, y)
     yu = yu - yu.mean()
     w = np.hanning(len(yu))
-    spec = np.abs(np.fft.rfft(yu * w)) * 2.0 / w.sum()
-    f = np.fft.rfftfreq(len(yu), dt)
+    nfft = 8 * len(yu)  # zero padding: interpolates the spectrum between the 1/T bins
+    spec = np.abs(np.fft.rfft(yu * w, nfft)) * 2.0 / w.sum()
+    f = np.fft.rfftfreq(nfft, dt)
     return f, spec
 
 

@@ -1,0 +1,163 @@
+// The executables as a user runs them: exit codes, the one-line error texts, results written.
+#include <H5Cpp.h>
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <gtest/gtest.h>
+#include <regex>
+#include <sstream>
+#include <sys/wait.h>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int code;
+  std::string out;  // stdout and stderr together
+};
+
+Result run(const std::string& cmd) {
+  const std::string full = "cd " FSI_SOURCE_DIR " && " + cmd + " 2>&1";
+  FILE* p = popen(full.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (std::size_t n = fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+const std::string bin = FSI_BIN_DIR;
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("fsi-cli-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::vector<double> json_frequencies(const std::string& json) {
+  std::smatch m;
+  EXPECT_TRUE(std::regex_search(json, m, std::regex("\"frequencies_hz\": \\[([^\\]]*)\\]"))) << json;
+  std::vector<double> f;
+  std::stringstream ss(m[1].str());
+  for (std::string tok; std::getline(ss, tok, ',');) f.push_back(std::stod(tok));
+  return f;
+}
+
+}  // namespace
+
+// Acceptance of the structure issue: frequencies of the reference paper's walls from
+// `fsi-structure modes`, within 0.5% of Euler-Bernoulli theory
+// f = (beta l)^2 / (2 pi l^2) sqrt(EI / rho A) (shared/reference/README.md).
+TEST(FsiStructureModes, PaperRoofAndWallWithinHalfPercent) {
+  struct Check {
+    std::string args;
+    std::vector<double> expected_hz;
+  };
+  const std::vector<Check> checks{
+      {"--case cases/roof-beam-modes --beam roof", {10.556, 42.22, 95.00}},
+      {"--case cases/roof-beam-modes --beam roof --support clamped", {23.93, 65.96, 129.3}},
+      {"--case cases/lateral-wall-static --beam left", {33.13}},
+      {"--case cases/lateral-wall-static --beam left --support clamped", {75.11}},
+  };
+  for (const auto& c : checks) {
+    SCOPED_TRACE(c.args);
+    const Result r = run(bin + "/fsi-structure modes " + c.args + " --count 3 --json");
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("\"beam\": \""), std::string::npos);
+    const auto f = json_frequencies(r.out);
+    ASSERT_GE(f.size(), c.expected_hz.size());
+    for (std::size_t i = 0; i < c.expected_hz.size(); ++i)
+      EXPECT_NEAR(f[i], c.expected_hz[i], 0.005 * c.expected_hz[i]) << "mode " << i + 1;
+  }
+}
+
+TEST(FsiRun, StructureSceneWritesResultsAndSummary) {
+  const fs::path out = temp_dir("run");
+  const Result r = run(bin + "/fsi-coupler launch cases/roof-beam-step --out " + out.string() +
+                       " --set time.end=0.1");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("[launch] processes: fsi-structure\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("[launch] effects: elastic-structure, rayleigh-damping, prescribed-loads"),
+            std::string::npos);
+  const std::string summary = slurp(out / "summary.json");
+  EXPECT_NE(summary.find("\"status\": \"completed\""), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"steps\": 1000"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"processes\": [\"fsi-structure\"]"), std::string::npos);
+  EXPECT_NE(slurp(out / "case.resolved.toml").find("end = 0.1"), std::string::npos);
+  ASSERT_TRUE(fs::exists(out / "structure.xdmf"));
+  H5::H5File f((out / "structure.h5").string(), H5F_ACC_RDONLY);
+  H5::DataSet s2 = f.openDataSet("/probes/S2/displacement");
+  hsize_t n = 0;
+  s2.getSpace().getSimpleExtentDims(&n);
+  EXPECT_EQ(n, 1001u);  // t = 0 and every step
+  // A second run into the same folder keeps the first one, moved aside.
+  const Result again = run(bin + "/fsi-coupler launch cases/roof-beam-step --out " +
+                           out.string() + " --set time.end=0.01");
+  ASSERT_EQ(again.code, 0) << again.out;
+  EXPECT_NE(again.out.find("[launch] previous results moved to " + out.string() + "."),
+            std::string::npos)
+      << again.out;
+}
+
+TEST(FsiRun, StaticLateralWallMatchesTextbook) {
+  // Simply supported beam under a linearly varying load q0 -> 0: mid-span deflection
+  // 5 q0 l^4 / (768 EI) (half the uniform-load value by antisymmetry); 0.5% tolerance.
+  const fs::path out = temp_dir("static");
+  const Result r = run(bin + "/fsi-coupler launch cases/lateral-wall-static --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string summary = slurp(out / "summary.json");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(summary, m, std::regex("\"S1_m\": ([-0-9.e]+)"))) << summary;
+  const double ei = 40e9 * 0.004 * 0.004 * 0.004 / 12.0, l = 0.508, q0 = 3492.0;
+  const double expected = 5.0 * q0 * l * l * l * l / (768.0 * ei);
+  EXPECT_NEAR(std::stod(m[1].str()), expected, 0.005 * expected);
+}
+
+TEST(FsiErrors, OneClearLineAndNonZeroExit) {
+  const fs::path out = temp_dir("errors");
+  const std::string launch = bin + "/fsi-coupler launch ";
+  {
+    const Result r = run(launch + "cases/no-such-case --out " + out.string());
+    EXPECT_EQ(r.code, 1);
+    EXPECT_EQ(r.out, "[launch] error: case file not found: cases/no-such-case/case.toml (give a "
+                     "case folder containing case.toml, e.g. cases/roof-beam-step)\n");
+  }
+  {
+    const Result r = run(launch + "cases/roof-beam-step --out " + out.string() +
+                         " --set structure.solver=fem");
+    EXPECT_EQ(r.code, 1);
+    EXPECT_NE(r.out.find("[structure] error: structure.solver: unknown solver \"fem\"; valid "
+                         "choices are: beam-fem, modal\n"),
+              std::string::npos)
+        << r.out;
+    EXPECT_NE(slurp(out / "summary.json").find("\"status\": \"failed\""), std::string::npos);
+  }
+  {
+    const Result r = run(launch + "cases/roof-beam-step --out " + out.string() +
+                         " --set beam.0.thickness=-0.004");
+    EXPECT_EQ(r.code, 1);
+    EXPECT_EQ(r.out, "[launch] error: beam.0.thickness must be > 0 [m], got -0.004 (--set "
+                     "beam.0.thickness=-0.004)\n");
+  }
+  {
+    const fs::path bad = out / "bad";
+    fs::create_directories(bad);
+    std::ofstream(bad / "case.toml") << "[[beam]]\nname = \"a\"\nstart = [0.0, 0.0]\n"
+                                        "end = [1.0, 0.0]\nthickness = 0.004\nyoungs_modulus = 4e10\n"
+                                        "density = 1800.0\nelemnts = 10\n";
+    const Result r = run(bin + "/fsi-structure modes --case " + bad.string());
+    EXPECT_EQ(r.code, 1);
+    EXPECT_EQ(r.out, "[structure] error: unknown key \"beam.0.elemnts\" (" +
+                         (bad / "case.toml").string() + ":8); did you mean \"beam.0.elements\"?\n");
+  }
+}

@@ -5,9 +5,11 @@ add_library(fsi_common
   case_reader.cpp
   results.cpp
   summary.cpp
+  protocol.cpp
+  transport.cpp
 )
 target_include_directories(fsi_common PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(fsi_common PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus spdlog::spdlog
+target_link_libraries(fsi_common PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus spdlog::spdlog cppzmq
   ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})
 target_include_directories(fsi_common PUBLIC ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(fsi_common PUBLIC ${HDF5_DEFINITIONS})

@@ -1,0 +1,49 @@
+#pragma once
+// ZeroMQ transport of the protocol (protocol.hpp). The coupler binds one ROUTER socket on a
+// loopback endpoint with an ephemeral port ("tcp://127.0.0.1:*", so two runs on one machine
+// never collide); each participant connects a DEALER whose routing id is its role ("fluid",
+// "structure"). One protocol frame per ZeroMQ message.
+
+#include <functional>
+#include <memory>
+#include <string>
+
+namespace fsi::transport {
+
+/// Refuses endpoints that are not loopback (tcp://127.x.x.x, tcp://localhost, tcp://[::1],
+/// ipc://, inproc://): nothing from outside gets into a run. Throws fsi::Error naming it.
+void check_loopback(const std::string& endpoint);
+
+class Hub {
+public:
+  explicit Hub(const std::string& bind = "tcp://127.0.0.1:*");
+  ~Hub();
+  /// The endpoint participants connect to, e.g. "tcp://127.0.0.1:40123".
+  std::string endpoint() const;
+  void send(const std::string& peer, const std::string& frame);
+  /// Waits up to timeout_s for a frame from any peer. Calls `idle` about every 100 ms while
+  /// waiting (the coupler checks its child processes there; it may throw). Returns false on
+  /// timeout.
+  bool receive(std::string& peer, std::string& frame, double timeout_s,
+               const std::function<void()>& idle);
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+class Link {
+public:
+  Link(const std::string& endpoint, const std::string& role);
+  ~Link();
+  void send(const std::string& frame);
+  /// Waits up to timeout_s for a frame from the coupler; throws fsi::Error on timeout or when
+  /// the parent process (the coupler that started this one) has gone.
+  std::string receive(double timeout_s);
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace fsi::transport

@@ -1,0 +1,102 @@
+// Wire protocol (common/protocol.hpp): round trips and every kind of malformed message.
+#include "common/error.hpp"
+#include "common/protocol.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <gtest/gtest.h>
+#include <limits>
+
+namespace protocol = fsi::protocol;
+using protocol::MessageType;
+
+namespace {
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const fsi::Error& e) {
+    return e.what();
+  }
+  return "<no error>";
+}
+protocol::Frame frame_of(const std::string& bytes) {
+  return protocol::decode_frame(bytes.data(), bytes.size(), "test");
+}
+}  // namespace
+
+TEST(Protocol, RoundTripsEveryMessage) {
+  protocol::StructureResult r;
+  r.window = 42;
+  r.displacement = {1, 2, 3};
+  r.velocity = {4, 5, 6};
+  r.acceleration = {7, 8, 9};
+  r.energy_j = 0.5;
+  r.compute_s = 0.25;
+  const auto back = protocol::decode_structure_result(frame_of(protocol::encode(r)), 1);
+  EXPECT_EQ(back.window, 42u);
+  EXPECT_EQ(back.acceleration, r.acceleration);
+  EXPECT_EQ(back.compute_s, 0.25);
+
+  protocol::StructureHello h;
+  h.solver = "beam-fem";
+  h.nodes = {0, 0, 1, 0};
+  h.elements = {0, 1};
+  h.element_beam = {0};
+  h.beam_names = {"roof"};
+  h.beam_widths = {1.0};
+  const auto hb = protocol::decode_structure_hello(frame_of(protocol::encode(h)));
+  EXPECT_EQ(hb.beam_names, h.beam_names);
+  EXPECT_EQ(hb.nodes, h.nodes);
+  EXPECT_EQ(protocol::decode_reason(frame_of(protocol::encode_reason(MessageType::Stop, 3, "done"))),
+            "done");
+}
+
+TEST(Protocol, MalformedFramesAreRejectedNamingTheField) {
+  protocol::FluidResult m;
+  m.window = 1;
+  m.mean_pressure = {1.0, 2.0};
+  const std::string good = protocol::encode(m);
+  EXPECT_EQ(error_of([&] { frame_of(good.substr(0, 10)); }),
+            "message from test: header truncated (10 bytes, the header has 24)");
+  std::string bad = good;
+  bad[0] = 'X';
+  EXPECT_EQ(error_of([&] { frame_of(bad); }),
+            "message from test: field magic is wrong (not an FSIP message)");
+  bad = good;
+  bad[4] = 9;
+  EXPECT_EQ(error_of([&] { frame_of(bad); }),
+            "message from test: field version is 9, this build speaks 1");
+  bad = good;
+  bad[6] = 99;
+  EXPECT_EQ(error_of([&] { frame_of(bad); }),
+            "message from test: field type 99 is not a known message type");
+  EXPECT_EQ(error_of([&] { frame_of(good.substr(0, good.size() - 3)); }),
+            "message FluidResult from test: field payload_size says 48 bytes but the frame "
+            "carries 45");
+  bad = good;
+  const std::uint64_t huge = 1ull << 40;
+  std::memcpy(&bad[16], &huge, 8);
+  EXPECT_EQ(error_of([&] { frame_of(bad); }),
+            "message FluidResult from test: field payload_size 1099511627776 exceeds the limit "
+            "of 268435456 bytes");
+  // Wrong count against the handshake.
+  EXPECT_EQ(error_of([&] { protocol::decode_fluid_result(frame_of(good), 3); }),
+            "message FluidResult: field mean_pressure has 2 entries, expected 3 (as announced at "
+            "the handshake)");
+  // Non-finite values.
+  m.mean_pressure[1] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(error_of([&] { protocol::decode_fluid_result(frame_of(protocol::encode(m)), 2); }),
+            "message FluidResult: field mean_pressure[1] is not finite (nan)");
+  // Wrong type for the decoder.
+  EXPECT_EQ(error_of([&] { protocol::decode_structure_result(frame_of(good), 2); }),
+            "expected a StructureResult message, got FluidResult");
+  // A truncated payload with a consistent header.
+  protocol::Writer w;
+  w.f64s({1.0, 2.0});
+  const std::string short_payload = w.bytes().substr(0, w.bytes().size() - 8);
+  EXPECT_EQ(error_of([&] {
+              protocol::decode_fluid_result(
+                  frame_of(protocol::encode_frame(MessageType::FluidResult, 1, short_payload)), 2);
+            }),
+            "message FluidResult: field mean_pressure truncated (needs 16 bytes, 8 left)");
+}

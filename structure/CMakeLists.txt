@@ -14,6 +14,6 @@ target_include_directories(fsi_structure PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fsi_structure PUBLIC fsi_common Eigen3::Eigen)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
-  add_executable(fsi-structure main.cpp)
+  add_executable(fsi-structure main.cpp structure_output.cpp participant.cpp)
   target_link_libraries(fsi-structure PRIVATE fsi_structure CLI11::CLI11)
 endif()

@@ -1,6 +1,7 @@
 // fsi-structure: the structural participant.
 //   fsi-structure modes --case CASE [--beam NAME] [--support KIND] [--count N] [--json]
 //   fsi-structure run --case CASE --out DIR [--set KEY=VALUE]...   (what ./fsi run starts)
+//   fsi-structure couple --case CASE --out DIR --connect ENDPOINT   (started by fsi-coupler)
 // A structure-only scene runs its `structure.analysis` ("transient", "static" or "modes") with
 // the prescribed loads of its [[load]] tables and writes structure.h5 and summary.json.
 #include "common/case_reader.hpp"
@@ -9,7 +10,9 @@
 #include "common/summary.hpp"
 #include "structure/frame_model.hpp"
 #include "structure/modal_analysis.hpp"
+#include "structure/participant.hpp"
 #include "structure/registry.hpp"
+#include "structure/structure_output.hpp"
 
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -83,43 +86,6 @@ int run_modes(const ModesOptions& o) {
   return 0;
 }
 
-struct DisplacementProbe {
-  int handle, beam;
-  double s;
-  fsi::Vec2 normal;
-};
-
-/// Outward-normal displacement [m] of a probe point.
-double probe_value(const FrameModel& model, const DisplacementProbe& p, const Eigen::VectorXd& u) {
-  return model.displacement_at(u, p.beam, p.s).dot(p.normal);
-}
-
-void write_mesh(fsi::ResultsFile& out, const fsi::StructureMesh& mesh) {
-  std::vector<double> nodes, elements;
-  for (const auto& x : mesh.nodes) nodes.insert(nodes.end(), {x.x(), x.y()});
-  for (const auto& e : mesh.elements) elements.insert(elements.end(), {double(e[0]), double(e[1])});
-  out.write_array("/mesh/nodes", nodes, mesh.nodes.size(), 2, "m");
-  out.write_array("/mesh/elements", elements, mesh.elements.size(), 2, "1");
-}
-
-void write_snapshot(fsi::ResultsFile& out, const fsi::StructureMesh& mesh, double t,
-                    const fsi::NodalState& st) {
-  const auto n = mesh.nodes.size();
-  std::vector<double> pos(2 * n), disp(3 * n), vel(3 * n), rot(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    pos[2 * i] = mesh.nodes[i].x() + st.displacement[3 * i];
-    pos[2 * i + 1] = mesh.nodes[i].y() + st.displacement[3 * i + 1];
-    disp[3 * i] = st.displacement[3 * i];
-    disp[3 * i + 1] = st.displacement[3 * i + 1];
-    disp[3 * i + 2] = 0.0;
-    vel[3 * i] = st.velocity[3 * i];
-    vel[3 * i + 1] = st.velocity[3 * i + 1];
-    vel[3 * i + 2] = 0.0;
-    rot[i] = st.displacement[3 * i + 2];
-  }
-  out.write_snapshot(t, pos, {disp.data(), vel.data(), rot.data()});
-}
-
 int run_scene(const std::string& case_path, const std::string& out_dir,
               const std::vector<std::string>& overrides) {
   const auto wall0 = Clock::now();
@@ -140,18 +106,13 @@ int run_scene(const std::string& case_path, const std::string& out_dir,
     summary.counts = {{"nodes", double(mesh.node_count())},
                       {"elements", double(mesh.elements.size())},
                       {"dofs", double(model.dof_count())}};
-    fsi::ResultsFile out((std::filesystem::path(out_dir) / "structure.h5").string(), scene,
-                         "structure");
-    write_mesh(out, mesh);
-    std::vector<DisplacementProbe> probes;
-    for (const auto& p : scene.probes) {
+    for (const auto& p : scene.probes)
       FSI_CHECK(p.kind == "displacement",
                 "probe " << p.name << ": a structure-only scene has no fluid, so only "
                                       "displacement probes apply (kind = \"displacement\")");
-      const int b = model.beam_index(p.beam);
-      probes.push_back({out.add_probe(p.name, {{"displacement", "m"}}), b, p.s,
-                        scene.beams[b].outward_normal()});
-    }
+    fsi::structure::StructureOutput output(
+        (std::filesystem::path(out_dir) / "structure.h5").string(), scene, model);
+    auto& out = output.file();
     summary.module_wall_s["assembly"] = seconds_since(t);
     spdlog::info("{} nodes, {} elements, {} DOFs; analysis {}", mesh.node_count(),
                  mesh.elements.size(), model.dof_count(), scene.structure.analysis);
@@ -175,15 +136,7 @@ int run_scene(const std::string& case_path, const std::string& out_dir,
     } else {
       auto solver = fsi::structure::make_structure_solver(scene.structure.solver, model,
                                                           scene.structure);
-      const std::vector<fsi::ResultsFile::Field> fields{
-          {"displacement", "m", 3}, {"velocity", "m/s", 3}, {"rotation", "rad", 1}};
-      out.define_snapshots(mesh.node_count(), fields, mesh.elements);
-      const int energy = out.add_probe("energy", {{"energy", "J"}});
-      auto sample = [&](double time) {
-        const auto& st = solver->state();
-        for (const auto& p : probes) out.record(p.handle, time, {probe_value(model, p, st.displacement)});
-        out.record(energy, time, {solver->energy()});
-      };
+      auto sample = [&](double time) { output.sample(time, solver->state(), solver->energy()); };
       if (scene.structure.analysis == "static") {
         std::vector<fsi::LoadSpec> full = scene.loads;  // static: loads at full value
         for (auto& l : full) l.time = "constant";
@@ -191,10 +144,9 @@ int run_scene(const std::string& case_path, const std::string& out_dir,
         solver->solve_static(model.external_loads(full, 0.0, scene.structure, scene.gravity));
         summary.module_wall_s["solve"] = seconds_since(t);
         sample(0.0);
-        write_snapshot(out, mesh, 0.0, solver->state());
-        for (std::size_t i = 0; i < probes.size(); ++i)  // probes[i] is scene.probes[i]
-          summary.figures[scene.probes[i].name + "_m"] =
-              probe_value(model, probes[i], solver->state().displacement);
+        output.snapshot(0.0, solver->state());
+        for (const auto& [name, value] : output.probe_values(solver->state()))
+          summary.figures[name + "_m"] = value;
       } else {
         const double dt = scene.time.dt_s;
         const long steps = scene.time.steps(), every = scene.time.output_every();
@@ -203,7 +155,7 @@ int run_scene(const std::string& case_path, const std::string& out_dir,
             Eigen::VectorXd::Zero(model.nodal_size()), Eigen::VectorXd::Zero(model.nodal_size()),
             model.external_loads(scene.loads, 0.0, scene.structure, scene.gravity));
         sample(0.0);
-        write_snapshot(out, mesh, 0.0, solver->state());
+        output.snapshot(0.0, solver->state());
         auto last_report = Clock::now();
         for (long n = 1; n <= steps; ++n) {
           const double time = static_cast<double>(n) * dt;
@@ -218,8 +170,7 @@ int run_scene(const std::string& case_path, const std::string& out_dir,
                                                   << "displacement");
           sample(time);
           if (n % every == 0 || n == steps) {
-            write_snapshot(out, mesh, time, st);
-            out.flush();
+            output.snapshot(time, st);
             summary.steps = n;
             summary.simulated_time_s = time;
           }
@@ -231,9 +182,8 @@ int run_scene(const std::string& case_path, const std::string& out_dir,
         }
         summary.module_wall_s["solve"] = t_solve;
         summary.module_wall_s["output"] = t_out;
-        for (std::size_t i = 0; i < probes.size(); ++i)
-          summary.figures[scene.probes[i].name + "_final_m"] =
-              probe_value(model, probes[i], solver->state().displacement);
+        for (const auto& [name, value] : output.probe_values(solver->state()))
+          summary.figures[name + "_final_m"] = value;
       }
       summary.steps = scene.structure.analysis == "static" ? 1 : scene.time.steps();
       summary.simulated_time_s = scene.structure.analysis == "static" ? 0.0 : scene.time.end_s;
@@ -273,6 +223,13 @@ int main(int argc, char** argv) {
   run->add_option("--case", case_path, "case folder or case.toml")->required();
   run->add_option("--out", out_dir, "results folder (must exist)")->required();
   run->add_option("--set", overrides, "override a case key: KEY=VALUE");
+  std::string c_case, c_out, c_endpoint;
+  std::vector<std::string> c_overrides;
+  auto* couple = app.add_subcommand("couple", "run as the structure participant of a coupled run");
+  couple->add_option("--case", c_case, "case folder or case.toml")->required();
+  couple->add_option("--out", c_out, "results folder (must exist)")->required();
+  couple->add_option("--connect", c_endpoint, "the coupler's endpoint")->required();
+  couple->add_option("--set", c_overrides, "override a case key: KEY=VALUE");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -280,6 +237,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*modes) return run_modes(mo);
+    if (*couple) return fsi::structure::run_participant(c_case, c_out, c_endpoint, c_overrides);
     return run_scene(case_path, out_dir, overrides);
   } catch (const std::exception& e) {
     std::cerr << "[structure] error: " << e.what() << std::endl;

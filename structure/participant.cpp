@@ -1,0 +1,104 @@
+#include "structure/participant.hpp"
+
+#include "common/case_reader.hpp"
+#include "common/error.hpp"
+#include "common/protocol.hpp"
+#include "common/transport.hpp"
+#include "structure/registry.hpp"
+#include "structure/structure_output.hpp"
+
+#include <chrono>
+#include <filesystem>
+#include <spdlog/spdlog.h>
+
+namespace fsi::structure {
+
+namespace protocol = fsi::protocol;
+
+int run_participant(const std::string& case_path, const std::string& out_dir,
+                    const std::string& endpoint, const std::vector<std::string>& overrides) {
+  const Case scene = read_case(case_path, overrides);
+  const FrameModel model(scene.beams, scene.joints);
+  auto solver = make_structure_solver(scene.structure.solver, model, scene.structure);
+  transport::Link link(endpoint, "structure");
+  try {
+    protocol::StructureHello hello;
+    hello.solver = solver->name();
+    const auto& mesh = model.mesh();
+    for (const auto& x : mesh.nodes) hello.nodes.insert(hello.nodes.end(), {x.x(), x.y()});
+    for (const auto& e : mesh.elements) hello.elements.insert(hello.elements.end(), {e[0], e[1]});
+    hello.element_beam.assign(mesh.element_beam.begin(), mesh.element_beam.end());
+    hello.beam_names = mesh.beam_names;
+    for (const auto& b : scene.beams) hello.beam_widths.push_back(b.width_m);
+    link.send(protocol::encode(hello));
+
+    const double timeout = scene.coupling.timeout_s;
+    auto receive = [&]() {
+      const std::string bytes = link.receive(timeout);
+      return protocol::decode_frame(bytes.data(), bytes.size(), "the coupler");
+    };
+    const protocol::Frame first = receive();
+    if (first.header.type == protocol::MessageType::Reject)
+      FSI_FAIL("the coupler refused the handshake: " << protocol::decode_reason(first));
+    const protocol::Welcome welcome = protocol::decode_welcome(first);
+    const double dt_s = welcome.dt_fluid_s * static_cast<double>(welcome.k);
+    const long every = scene.time.output_every();
+
+    StructureOutput out((std::filesystem::path(out_dir) / "structure.h5").string(), scene, model);
+    const Vec2 g = scene.gravity;
+    solver->set_initial_conditions(Eigen::VectorXd::Zero(model.nodal_size()),
+                                   Eigen::VectorXd::Zero(model.nodal_size()),
+                                   model.external_loads(scene.loads, 0.0, scene.structure, g));
+    auto reply = [&](std::uint64_t window, double compute_s) {
+      const auto& st = solver->state();
+      protocol::StructureResult r;
+      r.window = window;
+      r.displacement.assign(st.displacement.data(), st.displacement.data() + st.displacement.size());
+      r.velocity.assign(st.velocity.data(), st.velocity.data() + st.velocity.size());
+      r.acceleration.assign(st.acceleration.data(), st.acceleration.data() + st.acceleration.size());
+      r.energy_j = solver->energy();
+      r.compute_s = compute_s;
+      link.send(protocol::encode(r));
+    };
+    out.sample(0.0, solver->state(), solver->energy());
+    out.snapshot(0.0, solver->state());
+    reply(0, 0.0);  // the initial state, for the first window's kinematics
+
+    for (std::uint64_t w = 0;; ++w) {
+      const protocol::Frame f = receive();
+      if (f.header.type == protocol::MessageType::Stop) {
+        spdlog::info("stop: {}", protocol::decode_reason(f));
+        break;
+      }
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto adv = protocol::decode_structure_advance(f, mesh.nodes.size());
+      FSI_CHECK(adv.window == w, "StructureAdvance for window " << adv.window << ", expected "
+                                                               << w);
+      FSI_CHECK(std::abs(adv.dt_s - dt_s) <= 1e-12 * dt_s,
+                "StructureAdvance dt " << adv.dt_s << " s differs from k dt_f = " << dt_s);
+      const long end_step = static_cast<long>(w + 1) * welcome.k;
+      const double t = static_cast<double>(end_step) * welcome.dt_fluid_s;
+      Eigen::VectorXd loads = Eigen::Map<const Eigen::VectorXd>(adv.loads.data(), adv.loads.size());
+      loads += model.external_loads(scene.loads, t, scene.structure, g);
+      solver->set_loads(loads);
+      solver->advance(dt_s);
+      FSI_CHECK(solver->state().displacement.allFinite(),
+                "structure diverged in window " << w << " (t = " << t << " s)");
+      const double compute =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      reply(w + 1, compute);
+      out.sample(t, solver->state(), solver->energy());
+      if (end_step / every != (end_step - welcome.k) / every) out.snapshot(t, solver->state());
+    }
+    out.file().flush();
+    return 0;
+  } catch (const std::exception& e) {
+    try {
+      link.send(protocol::encode_reason(protocol::MessageType::Failed, 0, e.what()));
+    } catch (...) {
+    }
+    throw;
+  }
+}
+
+}  // namespace fsi::structure

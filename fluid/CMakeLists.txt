@@ -1,0 +1,19 @@
+# fsi_fluid: the MPS fluid solver library (one file per model; see fluid/README.md).
+# fsi-fluid's main.cpp (added on top of common's case reader and results writer) links it.
+add_library(fsi_fluid
+  kernel.cpp
+  neighbor_search.cpp
+  particle_generation.cpp
+  free_surface.cpp
+  pressure_poisson.cpp
+  motion.cpp
+  probes.cpp
+  mps_solver.cpp
+  validation.cpp
+)
+target_include_directories(fsi_fluid PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(fsi_fluid PUBLIC fsi_common Eigen3::Eigen OpenMP::OpenMP_CXX)
+
+# The fsi-fluid executable: standalone runs and the coupling participant.
+add_executable(fsi-fluid main.cpp fluid_output.cpp participant.cpp)
+target_link_libraries(fsi-fluid PRIVATE fsi_fluid CLI11::CLI11)

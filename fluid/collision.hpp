@@ -1,0 +1,59 @@
+#pragma once
+// Collision model (stabiliser against particle clustering), after Lee et al. 2011 (Comput.
+// Methods Appl. Mech. Engrg. 200, "Step-by-step improvement of MPS method in simulating violent
+// free-surface motions and impact-loads") and Koshizuka's original collision treatment:
+// for a fluid particle i and a neighbour j closer than alpha l0 (fluid.collision_distance) that
+// approach each other (v_n = (v_j - v_i) . e_ij < 0, e_ij = (x_j - x_i)/|x_j - x_i|), the normal
+// relative velocity is reversed with restitution c (fluid.collision_coefficient):
+//   fluid j (equal masses): dv_i = (1 + c)/2 v_n e_ij;   wall/dummy j (infinite mass): dv_i = (1 + c) v_n e_ij
+// and x_i += dt dv_i. c = 0 disables the model. Evaluated Jacobi-style (all dv from the same old
+// velocities) so the result does not depend on the thread count.
+
+#include <vector>
+
+#include "fluid/neighbor_search.hpp"
+#include "fluid/particles.hpp"
+
+namespace fsi::fluid {
+
+struct CollisionParams {
+  double coefficient = 0.2;  ///< restitution c (0 = off)
+  double distance_m = 0.0;   ///< alpha l0 [m]
+};
+
+/// Applies the model to fluid particles; `dv` is scratch. Returns the number of collisions.
+inline int apply_collisions(Particles& P, const NeighborList& nl, const CollisionParams& cp, double dt,
+                            std::vector<Vec2>& dv) {
+  if (cp.coefficient <= 0.0 || cp.distance_m <= 0.0) return 0;
+  const int n = P.size();
+  dv.assign(P.x.size(), Vec2::Zero());
+  const double d2 = cp.distance_m * cp.distance_m;
+  int hits = 0;
+#pragma omp parallel for schedule(static) reduction(+ : hits)
+  for (int i = 0; i < n; ++i) {
+    if (P.kind[i] != Kind::Fluid) continue;
+    Vec2 acc = Vec2::Zero();
+    for (int k = nl.begin(i); k < nl.end(i); ++k) {
+      const int j = nl.at(k);
+      const Vec2 r = P.x[j] - P.x[i];
+      const double r2 = r.squaredNorm();
+      if (r2 >= d2 || r2 == 0.0) continue;
+      const Vec2 e = r / std::sqrt(r2);
+      const double vn = (P.v[j] - P.v[i]).dot(e);
+      if (vn >= 0.0) continue;
+      const double f = P.kind[j] == Kind::Fluid ? 0.5 * (1.0 + cp.coefficient) : (1.0 + cp.coefficient);
+      acc += f * vn * e;
+      ++hits;
+    }
+    dv[i] = acc;
+  }
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    if (P.kind[i] != Kind::Fluid) continue;
+    P.v[i] += dv[i];
+    P.x[i] += dt * dv[i];
+  }
+  return hits;
+}
+
+}  // namespace fsi::fluid

@@ -1,0 +1,92 @@
+#pragma once
+// MPS pressure-gradient models, selected by name (fluid.pressure_gradient):
+//
+//   "difference": <grad p>_i = d/n0 sum (p_j - p_i) r_ij / |r_ij|^2 w_ij
+//                 (the plain MPS gradient; exact for linear fields on the ideal lattice)
+//   "min":        <grad p>_i = d/n0 sum (p_j - p^_i) r_ij / |r_ij|^2 w_ij, p^_i = min(p_i, p_j in re)
+//                 Koshizuka & Oka 1996 (Nucl. Sci. Eng. 123, Eq. 11): always repulsive, stable.
+//   "sum":        <grad p>_i = d/n0 sum (p_j + p_i) r_ij / |r_ij|^2 w_ij
+//                 momentum-conserving form of modified MPS / MLParticle-SJTU (Zhang & Wan 2012;
+//                 Tang & Wan 2015, Eng. Comput. 32); pair forces are antisymmetric.
+// r_ij = x_j - x_i, d = 2, n0 of the gradient radius. All three are exact for a linear field on
+// an interior point of the ideal lattice: sum w r r^T/|r|^2 = n0/2 I and sum w r/|r|^2 = 0 there,
+// so the extra p_i or p^_i terms cancel (tests/fluid/test_operators.cpp).
+// The same operator with the velocity gives the divergence model:
+//   <div u>_i = d/n0 sum (u_j - u_i) . r_ij / |r_ij|^2 w_ij.
+
+#include <string>
+
+#include "common/error.hpp"
+#include "fluid/kernel.hpp"
+#include "fluid/neighbor_search.hpp"
+#include "fluid/particles.hpp"
+
+namespace fsi::fluid {
+
+enum class GradientKind { Difference, Min, Sum };
+
+inline GradientKind gradient_from_name(const std::string& s) {
+  if (s == "difference") return GradientKind::Difference;
+  if (s == "min") return GradientKind::Min;
+  if (s == "sum") return GradientKind::Sum;
+  FSI_FAIL("fluid.pressure_gradient: unknown model '" << s << "'. Valid choices are: min, sum, difference");
+}
+inline const char* to_string(GradientKind g) {
+  return g == GradientKind::Difference ? "difference" : g == GradientKind::Min ? "min" : "sum";
+}
+
+class GradientModel {
+public:
+  GradientModel() = default;
+  GradientModel(GradientKind kind, const Kernel& w, double n0) : kind_(kind), w_(w), coef_(2.0 / n0) {}
+  GradientKind kind() const { return kind_; }
+  const Kernel& kernel() const { return w_; }
+
+  /// <grad phi>_i over the neighbours with include(j).
+  template <class Field, class Include>
+  Vec2 gradient(int i, const std::vector<Vec2>& x, const NeighborList& nl, Field&& phi, Include&& include) const {
+    const double re2 = w_.radius() * w_.radius();
+    const double pi = phi(i);
+    double ref = pi;
+    if (kind_ == GradientKind::Min) {
+      for (int k = nl.begin(i); k < nl.end(i); ++k) {
+        const int j = nl.at(k);
+        if ((x[j] - x[i]).squaredNorm() < re2 && include(j)) ref = std::min(ref, phi(j));
+      }
+    } else if (kind_ == GradientKind::Sum) {
+      ref = -pi;
+    }
+    Vec2 g = Vec2::Zero();
+    for (int k = nl.begin(i); k < nl.end(i); ++k) {
+      const int j = nl.at(k);
+      const Vec2 r = x[j] - x[i];
+      const double r2 = r.squaredNorm();
+      if (r2 >= re2 || !include(j)) continue;
+      g += (phi(j) - ref) * w_(std::sqrt(r2)) / r2 * r;
+    }
+    return coef_ * g;
+  }
+
+  /// <div u>_i (difference form) over the neighbours with include(j).
+  template <class Include>
+  double divergence(int i, const std::vector<Vec2>& x, const NeighborList& nl, const std::vector<Vec2>& u,
+                    Include&& include) const {
+    const double re2 = w_.radius() * w_.radius();
+    double s = 0.0;
+    for (int k = nl.begin(i); k < nl.end(i); ++k) {
+      const int j = nl.at(k);
+      const Vec2 r = x[j] - x[i];
+      const double r2 = r.squaredNorm();
+      if (r2 >= re2 || !include(j)) continue;
+      s += (u[j] - u[i]).dot(r) * w_(std::sqrt(r2)) / r2;
+    }
+    return coef_ * s;
+  }
+
+private:
+  GradientKind kind_ = GradientKind::Min;
+  Kernel w_;
+  double coef_ = 0.0;
+};
+
+}  // namespace fsi::fluid

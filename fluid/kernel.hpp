@@ -1,0 +1,53 @@
+#pragma once
+// MPS weight functions and the ideal-lattice constants n0 and lambda.
+//
+//   "nonsingular": w(r) = re / (0.85 r + 0.15 re) - 1  (0 <= r < re)
+//                  modified MPS of MLParticle-SJTU (Zhang & Wan 2012, Proc. ISOPE; Tang & Wan 2015,
+//                  Eng. Comput. 32): finite at r = 0, which keeps close pairs from exploding.
+//   "classic":     w(r) = re / r - 1                    (0 <  r < re)
+//                  Koshizuka & Oka 1996, Nucl. Sci. Eng. 123.
+// Both vanish continuously at r = re and are 0 beyond.
+//
+// n0 and lambda are computed discretely on the initial square lattice of spacing l0 (2-D):
+//   n0     = sum_{j != 0, |r_j| < re} w(|r_j|)
+//   lambda = sum_j |r_j|^2 w(|r_j|) / sum_j w(|r_j|)                               [m^2]
+// so the Laplacian model reproduces Laplacian(|x|^2) = 2d exactly on that lattice.
+
+#include <string>
+
+namespace fsi::fluid {
+
+enum class KernelKind { NonSingular, Classic };
+
+/// "nonsingular" | "classic"; throws fsi::Error listing the valid names otherwise.
+KernelKind kernel_from_name(const std::string& name);
+const char* to_string(KernelKind k);
+
+class Kernel {
+public:
+  Kernel() = default;
+  /// re_m: effective radius [m] (> 0).
+  Kernel(KernelKind kind, double re_m);
+
+  /// w(r) for r >= 0 [-]; 0 for r >= re. "classic" is singular at r = 0 (never evaluated for j = i).
+  double operator()(double r) const {
+    if (r >= re_) return 0.0;
+    return kind_ == KernelKind::NonSingular ? re_ / (0.85 * r + 0.15 * re_) - 1.0 : re_ / r - 1.0;
+  }
+  double radius() const { return re_; }
+  KernelKind kind() const { return kind_; }
+
+private:
+  KernelKind kind_ = KernelKind::NonSingular;
+  double re_ = 1.0;
+};
+
+struct LatticeConstants {
+  double n0 = 0.0;      ///< ideal number density [-]
+  double lambda = 0.0;  ///< Laplacian-model correction [m^2]
+};
+
+/// n0 and lambda of `w` on the 2-D square lattice of spacing l0_m (see header comment).
+LatticeConstants lattice_constants(const Kernel& w, double l0_m);
+
+}  // namespace fsi::fluid

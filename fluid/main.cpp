@@ -1,0 +1,144 @@
+// fsi-fluid: the MPS fluid.
+//   fsi-fluid run --case CASE --out DIR [--set KEY=VALUE]...      rigid-wall scenes (./fsi run)
+//   fsi-fluid couple --case CASE --out DIR --connect ENDPOINT      started by fsi-coupler
+#include "common/case_reader.hpp"
+#include "common/error.hpp"
+#include "common/summary.hpp"
+#include "fluid/fluid_output.hpp"
+#include "fluid/mps_solver.hpp"
+#include "fluid/participant.hpp"
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+void fill_timers(fsi::RunSummary& s, const fsi::fluid::MpsSolver& solver, double output_s) {
+  const auto& t = solver.timers();
+  s.module_wall_s = {{"neighbor_search", t.neighbor_search}, {"explicit", t.explicit_part},
+                     {"ppe_assembly", t.ppe_assembly},       {"ppe_solve", t.ppe_solve},
+                     {"correction", t.correction},           {"output", output_s}};
+}
+
+int run_scene(const std::string& case_path, const std::string& out_dir,
+              const std::vector<std::string>& overrides) {
+  const auto wall0 = Clock::now();
+  const fsi::Case scene = fsi::read_case(case_path, overrides);
+  fsi::RunSummary summary;
+  summary.case_name = scene.name;
+  summary.effects = fsi::active_effects(scene);
+  summary.processes = {"fsi-fluid"};
+  const std::string summary_path = (std::filesystem::path(out_dir) / "summary.json").string();
+  summary.write(summary_path);
+  double output_s = 0.0;
+  std::unique_ptr<fsi::fluid::MpsSolver> solver;
+  try {
+    FSI_CHECK(scene.has_fluid(), case_path << " has no [[fluid_block]]: nothing for fsi-fluid");
+    FSI_CHECK(!scene.has_structure(), case_path << " has elastic beams: run it with ./fsi run, "
+                                                   "which starts the coupler");
+    fsi::fluid::SolverOptions opt;
+    opt.record_probes = false;
+    solver = std::make_unique<fsi::fluid::MpsSolver>(scene, opt);
+    const auto& gen = solver->generation();
+    summary.counts = {{"particles", double(solver->particles().size())},
+                      {"fluid", double(gen.fluid)},
+                      {"wall", double(gen.wall)},
+                      {"dummy", double(gen.dummy)}};
+    spdlog::info("{} particles ({} fluid, {} wall, {} dummy in {} layers), l0 = {} m, dt = {} s",
+                 solver->particles().size(), gen.fluid, gen.wall, gen.dummy, gen.dummy_layers,
+                 solver->l0(), solver->dt());
+    fsi::fluid::FluidOutput out((std::filesystem::path(out_dir) / "fluid.h5").string(), scene,
+                                *solver);
+    out.sample_probes();
+    out.snapshot();
+    const long steps = scene.time.steps(), every = scene.time.output_every();
+    long ppe_iterations = 0;
+    const bool tty = isatty(STDERR_FILENO);
+    auto last = Clock::now() - std::chrono::seconds(10);
+    const auto run0 = Clock::now();
+    for (long n = 1; n <= steps; ++n) {
+      try {
+        solver->step();
+      } catch (const fsi::Error&) {
+        out.file().flush();  // keep everything computed so far; the failed step is not written
+        throw;
+      }
+      ppe_iterations += solver->last_ppe_iterations();
+      const auto t0 = Clock::now();
+      out.sample_probes();
+      if (n % every == 0 || n == steps) {
+        out.snapshot();
+        summary.steps = n;
+        summary.simulated_time_s = solver->time();
+      }
+      output_s += since(t0);
+      if (since(last) >= (tty ? 0.5 : 10.0) || n == steps) {
+        last = Clock::now();
+        const double frac = double(n) / double(steps), el = since(run0);
+        char line[160];
+        std::snprintf(line, sizeof line,
+                      "[fluid] t = %.4f s of %.4f s (%5.1f%%), %.0f steps/s, ETA %.0f s", solver->time(),
+                      scene.time.end_s, 100 * frac, n / std::max(el, 1e-9), el * (1 - frac) / frac);
+        std::cerr << (tty ? "\r" : "") << line << (tty ? "" : "\n") << std::flush;
+      }
+    }
+    if (tty) std::cerr << "\n";
+    fill_timers(summary, *solver, output_s);
+    summary.figures["ppe_iterations_mean"] = double(ppe_iterations) / double(steps);
+    summary.figures["us_per_particle_step"] =
+        1e6 * solver->timers().total() / (double(steps) * solver->particles().size());
+    summary.status = "completed";
+    summary.steps = steps;
+    summary.simulated_time_s = solver->time();
+    summary.wall_time_s = since(wall0);
+    summary.write(summary_path);
+    spdlog::info("completed in {:.2f} s wall; results in {}", summary.wall_time_s, out_dir);
+    return 0;
+  } catch (const std::exception& e) {
+    if (solver) fill_timers(summary, *solver, output_s);
+    summary.status = "failed";
+    summary.error = e.what();
+    summary.wall_time_s = since(wall0);
+    summary.write(summary_path);
+    throw;
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  spdlog::set_pattern("[fluid] %v");
+  CLI::App app{"fsi-fluid: MPS fluid (modified MPS, MLParticle-SJTU style)"};
+  app.require_subcommand(1);
+  std::string case_path, out_dir, endpoint;
+  std::vector<std::string> overrides;
+  auto* run = app.add_subcommand("run", "run a rigid-wall scene");
+  run->add_option("--case", case_path, "case folder or case.toml")->required();
+  run->add_option("--out", out_dir, "results folder (must exist)")->required();
+  run->add_option("--set", overrides, "override a case key: KEY=VALUE");
+  auto* couple = app.add_subcommand("couple", "run as the fluid participant of a coupled run");
+  couple->add_option("--case", case_path, "case folder or case.toml")->required();
+  couple->add_option("--out", out_dir, "results folder (must exist)")->required();
+  couple->add_option("--connect", endpoint, "the coupler's endpoint")->required();
+  couple->add_option("--set", overrides, "override a case key: KEY=VALUE");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    if (*couple) return fsi::fluid::run_participant(case_path, out_dir, endpoint, overrides);
+    return run_scene(case_path, out_dir, overrides);
+  } catch (const std::exception& e) {
+    std::cerr << "\n[fluid] error: " << e.what() << std::endl;
+    return 1;
+  }
+}

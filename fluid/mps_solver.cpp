@@ -1,0 +1,220 @@
+#include "fluid/mps_solver.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+
+#include "common/error.hpp"
+#include "fluid/viscosity.hpp"
+
+namespace fsi::fluid {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+}  // namespace
+
+MpsSolver::MpsSolver(const Case& c, const SolverOptions& opt) : opt_(opt) {
+  FSI_CHECK(c.fluid.has_value() && c.has_fluid(), "scene '" << c.name << "' has no fluid");
+  fp_ = *c.fluid;
+  dt_ = c.time.dt_s;
+  l0_ = fp_.l0_m;
+  rho_ = fp_.density_kg_m3;
+  g_ = c.gravity;
+  FSI_CHECK(dt_ > 0.0, "time.dt must be > 0, got " << dt_);
+  FSI_CHECK(rho_ > 0.0, "fluid.density must be > 0, got " << rho_);
+  FSI_CHECK(fp_.kinematic_viscosity_m2_s >= 0.0, "fluid.kinematic_viscosity must be >= 0");
+  FSI_CHECK(fp_.gamma >= 0.0 && fp_.gamma <= 1.0, "fluid.gamma must be in [0, 1], got " << fp_.gamma);
+  FSI_CHECK(fp_.re_number_density > 1.0 && fp_.re_laplacian > 1.0 && fp_.re_gradient > 1.0,
+            "fluid.re_* must be > 1 (in l0)");
+  if (fp_.threads > 0) omp_set_num_threads(fp_.threads);
+
+  const KernelKind kk = kernel_from_name(fp_.kernel);
+  w_n_ = Kernel(kk, fp_.re_number_density * l0_);
+  n0_ = lattice_constants(w_n_, l0_).n0;
+  const Kernel w_lap(kk, fp_.re_laplacian * l0_);
+  lap_ = LaplacianModel(w_lap, lattice_constants(w_lap, l0_));
+  const Kernel w_grad(kk, fp_.re_gradient * l0_);
+  grad_ = GradientModel(gradient_from_name(fp_.pressure_gradient), w_grad, lattice_constants(w_grad, l0_).n0);
+  sp_ = SurfaceParams{fp_.surface_beta, opt_.surface_beta_low, fp_.surface_asymmetry};
+  cp_ = CollisionParams{fp_.collision_coefficient, fp_.collision_distance * l0_};
+  ppe_ = PressurePoisson(lap_, PpeParams{opt_.ppe_air_deficit, fp_.ppe_tolerance, fp_.ppe_max_iterations,
+                                         preconditioner_from_name(fp_.ppe_preconditioner)});
+  motion_ = TankMotion(c.motion);
+
+  P_ = generate_particles(c, &gen_);
+  has_list_.resize(P_.x.size());
+  for (int i = 0; i < P_.size(); ++i) has_list_[i] = P_.kind[i] != Kind::Dummy;
+
+  dom_lo_ = Vec2::Constant(1e300);
+  dom_hi_ = Vec2::Constant(-1e300);
+  for (int i = 0; i < P_.size(); ++i)
+    if (P_.kind[i] != Kind::Fluid) {
+      dom_lo_ = dom_lo_.cwiseMin(P_.x_ref[i]);
+      dom_hi_ = dom_hi_.cwiseMax(P_.x_ref[i]);
+    }
+  if (dom_lo_.x() > dom_hi_.x()) {  // no walls: fluid box
+    for (int i = 0; i < P_.size(); ++i) {
+      dom_lo_ = dom_lo_.cwiseMin(P_.x[i]);
+      dom_hi_ = dom_hi_.cwiseMax(P_.x[i]);
+    }
+  }
+  dom_lo_ -= Vec2::Constant(opt_.domain_margin_l0 * l0_);
+  dom_hi_ += Vec2::Constant(opt_.domain_margin_l0 * l0_);
+
+  for (const ProbeSpec& ps : c.probes)
+    if (ps.kind == "pressure") {
+      probes_.emplace_back(ps, P_, l0_);
+      series_.push_back({ps.name, {}, {}});
+    }
+  motion_.apply(P_, 0.0);
+}
+
+void MpsSolver::set_boundary_motion(int i, const Vec2& d_ext, const Vec2& v_ext) {
+  FSI_CHECK(i >= 0 && i < P_.size() && P_.kind[i] != Kind::Fluid,
+            "set_boundary_motion: particle " << i << " is not a boundary particle");
+  P_.d_ext[i] = d_ext;
+  P_.v_ext[i] = v_ext;
+}
+
+void MpsSolver::search() {
+  const double re_max = std::max({fp_.re_number_density, fp_.re_laplacian, fp_.re_gradient, fp_.collision_distance});
+  nl_.build(P_.x, has_list_, (re_max + opt_.neighbor_skin_l0) * l0_);
+}
+
+void MpsSolver::explicit_part() {
+  const int n = P_.size();
+  scratch_.resize(P_.x.size());
+  const double nu = fp_.kinematic_viscosity_m2_s;
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i)
+    if (P_.kind[i] == Kind::Fluid) scratch_[i] = g_ + viscous_acceleration(i, P_, nl_, lap_, nu);
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i)
+    if (P_.kind[i] == Kind::Fluid) {
+      P_.v[i] += dt_ * scratch_[i];
+      P_.x[i] += dt_ * P_.v[i];
+    }
+  motion_.apply(P_, static_cast<double>(step_ + 1) * dt_);
+  apply_collisions(P_, nl_, cp_, dt_, dv_);
+}
+
+void MpsSolver::assemble_ppe() {
+  number_density(P_.x, nl_, w_n_, has_list_, P_.n);
+  detect_free_surface(P_, P_.x, nl_, w_n_, n0_, l0_, sp_, P_.n, P_.surface);
+  const int n = P_.size();
+  source_.assign(P_.x.size(), 0.0);
+  const double a = (1.0 - fp_.gamma) * rho_ / dt_;
+  const double b = fp_.gamma * rho_ / (dt_ * dt_);
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    if (!P_.in_ppe(i) || P_.surface[i]) continue;
+    const double div = a != 0.0 ? grad_.divergence(i, P_.x, nl_, P_.v, [](int) { return true; }) : 0.0;
+    source_[i] = a * div - b * (P_.n[i] - n0_) / n0_;
+  }
+  ppe_.assemble(P_, P_.x, nl_, P_.surface, source_);
+}
+
+void MpsSolver::solve_ppe() {
+  last_ppe_ = ppe_.solve(P_, P_.surface, P_.p);
+  const int n = P_.size();
+  if (opt_.clamp_negative_pressure)
+    for (int i = 0; i < n; ++i)
+      if (P_.in_ppe(i)) P_.p[i] = std::max(0.0, P_.p[i]);
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    if (P_.kind[i] != Kind::Dummy) continue;
+    const int w = P_.parent[i];
+    P_.p[i] = w >= 0 ? P_.p[w] + rho_ * g_.dot(P_.x[i] - P_.x[w]) : 0.0;
+  }
+}
+
+void MpsSolver::correct() {
+  const int n = P_.size();
+  const double c = dt_ / rho_;
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i)
+    if (P_.kind[i] == Kind::Fluid)
+      scratch_[i] = grad_.gradient(i, P_.x, nl_, [&](int j) { return P_.p[j]; },
+                                   [&](int j) { return opt_.gradient_uses_dummies || P_.kind[j] != Kind::Dummy; });
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i)
+    if (P_.kind[i] == Kind::Fluid) {
+      const Vec2 du = -c * scratch_[i];
+      P_.v[i] += du;
+      P_.x[i] += dt_ * du;
+    }
+}
+
+void MpsSolver::step() {
+  auto t0 = Clock::now();
+  search();
+  timers_.neighbor_search += seconds_since(t0);
+  t0 = Clock::now();
+  explicit_part();
+  timers_.explicit_part += seconds_since(t0);
+  t0 = Clock::now();
+  assemble_ppe();
+  timers_.ppe_assembly += seconds_since(t0);
+  t0 = Clock::now();
+  solve_ppe();
+  timers_.ppe_solve += seconds_since(t0);
+  t0 = Clock::now();
+  correct();
+  ++step_;
+  if (opt_.record_probes)
+    for (std::size_t k = 0; k < probes_.size(); ++k) {
+      series_[k].time.push_back(time());
+      series_[k].pressure.push_back(probes_[k].sample(P_));
+    }
+  timers_.correction += seconds_since(t0);
+  ++timers_.steps;
+  check_guards();
+}
+
+std::vector<double> MpsSolver::sample_probes() const {
+  std::vector<double> s;
+  for (const auto& pr : probes_) s.push_back(pr.sample(P_));
+  return s;
+}
+
+void MpsSolver::check_guards() const {
+  const int n = P_.size();
+  int bad = n;
+  int reason = 0;  // 1 non-finite, 2 outside
+#pragma omp parallel for schedule(static) reduction(min : bad)
+  for (int i = 0; i < n; ++i) {
+    const bool finite = P_.x[i].allFinite() && P_.v[i].allFinite() && std::isfinite(P_.p[i]);
+    bool inside = true;
+    if (finite && P_.kind[i] == Kind::Fluid) {
+      const Vec2 q = motion_.to_tank(P_.x[i], time());
+      inside = (q.array() >= dom_lo_.array()).all() && (q.array() <= dom_hi_.array()).all();
+    }
+    if (!finite || !inside) bad = std::min(bad, i);
+  }
+  if (bad == n) return;
+  const int i = bad;
+  reason = (P_.x[i].allFinite() && P_.v[i].allFinite() && std::isfinite(P_.p[i])) ? 2 : 1;
+  std::ostringstream os;
+  os << std::setprecision(6) << "fluid stopped at step " << step_ << " (t = " << time() << " s): " << to_string(P_.kind[i])
+     << " particle " << i << " at (" << P_.x[i].x() << ", " << P_.x[i].y() << ") m ";
+  if (reason == 1)
+    os << "has a non-finite value (v = (" << P_.v[i].x() << ", " << P_.v[i].y() << ") m/s, p = " << P_.p[i]
+       << " Pa); reduce time.dt or check the scene";
+  else
+    os << "left the domain [" << dom_lo_.x() << ", " << dom_hi_.x() << "] x [" << dom_lo_.y() << ", " << dom_hi_.y()
+       << "] m (tank frame) with v = (" << P_.v[i].x() << ", " << P_.v[i].y()
+       << ") m/s; close the walls, reduce time.dt or refine fluid.l0";
+  throw Error(os.str());
+}
+
+std::size_t MpsSolver::memory_bytes() const {
+  const std::size_t np = P_.x.size();
+  const std::size_t per = 7 * sizeof(Vec2) + 3 * sizeof(double) + 3 * sizeof(int) + 2;
+  return np * per + nl_.memory_bytes() + ppe_.memory_bytes() +
+         (scratch_.capacity() + dv_.capacity()) * sizeof(Vec2) + source_.capacity() * sizeof(double);
+}
+
+}  // namespace fsi::fluid

@@ -1,0 +1,140 @@
+#pragma once
+// The MPS fluid solver: one semi-implicit step per call (Koshizuka & Oka 1996; modified MPS of
+// MLParticle-SJTU, Zhang & Wan 2012), the fluid half of the reference paper's MPS-FEM method.
+//
+// Step n -> n+1 (t = n dt, integer step counter):
+//   1. neighbour search at x^n, radius max(re) + skin               (neighbor_search.hpp)
+//   2. explicit: u* = u^n + dt (g + nu lap u^n), x* = x^n + dt u*     (viscosity.hpp)
+//      boundary particles set to t^{n+1} by the tank motion and the coupling hook (motion.hpp);
+//      collision model on x*, u*                                     (collision.hpp)
+//   3. PPE assembly at x*: n*, free surface, div u*, mixed source    (free_surface.hpp,
+//                                                                      pressure_poisson.hpp)
+//   4. PPE solve (warm start), dummy pressure = parent wall pressure + rho g.(x_d - x_w)
+//   5. correction: u^{n+1} = u* - dt/rho grad p, x^{n+1} = x* + dt (u^{n+1} - u*) (gradient_model.hpp)
+//   6. probes sampled; guard (NaN/Inf, domain) checked               (probes.hpp)
+// Each phase is timed (PhaseTimers). With a fixed thread count the result is bitwise
+// reproducible run to run (static schedules, per-particle writes, fixed summation order).
+
+#include <chrono>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/case.hpp"
+#include "fluid/collision.hpp"
+#include "fluid/free_surface.hpp"
+#include "fluid/gradient_model.hpp"
+#include "fluid/kernel.hpp"
+#include "fluid/laplacian_model.hpp"
+#include "fluid/motion.hpp"
+#include "fluid/neighbor_search.hpp"
+#include "fluid/particle_generation.hpp"
+#include "fluid/particles.hpp"
+#include "fluid/pressure_poisson.hpp"
+#include "fluid/probes.hpp"
+
+namespace fsi::fluid {
+
+/// Wall-clock seconds spent per phase, summed over the steps since the last reset().
+struct PhaseTimers {
+  double neighbor_search = 0, explicit_part = 0, ppe_assembly = 0, ppe_solve = 0, correction = 0;
+  long steps = 0;
+  double total() const { return neighbor_search + explicit_part + ppe_assembly + ppe_solve + correction; }
+  void reset() { *this = PhaseTimers{}; }
+};
+
+/// Solver settings that are not (yet) case keys; defaults documented here.
+struct SolverOptions {
+  double neighbor_skin_l0 = 0.2;   ///< extra search radius [l0]: pairs entering re within a step
+  double surface_beta_low = 0.8;   ///< n < beta_low n0 -> surface regardless of asymmetry
+  double domain_margin_l0 = 2.0;   ///< guard: boundary-particle bounding box enlarged by this [l0]
+  bool gradient_uses_dummies = true;  ///< dummies (parent pressure) enter the pressure gradient
+  bool ppe_air_deficit = false;    ///< PpeParams::air_deficit (pressure_poisson.hpp)
+  bool clamp_negative_pressure = false;  ///< p := max(p, 0) after the solve
+  bool record_probes = true;       ///< append a probe sample after every step
+};
+
+class MpsSolver {
+public:
+  /// Builds particles and models from the scene; throws fsi::Error on invalid input
+  /// (unknown model names list the valid ones).
+  explicit MpsSolver(const Case& c, const SolverOptions& opt = {});
+
+  /// Advances one dt; then runs check_guards() (throws fsi::Error on NaN/Inf or escape).
+  void step();
+
+  long step_index() const { return step_; }
+  double time() const { return static_cast<double>(step_) * dt_; }
+  double dt() const { return dt_; }
+  double l0() const { return l0_; }
+
+  const Particles& particles() const { return P_; }
+  const std::vector<Vec2>& positions() const { return P_.x; }
+  const std::vector<Vec2>& velocities() const { return P_.v; }
+  const std::vector<double>& pressure() const { return P_.p; }
+  const std::vector<Kind>& kinds() const { return P_.kind; }
+  const std::vector<std::uint8_t>& free_surface() const { return P_.surface; }
+  const GenerationReport& generation() const { return gen_; }
+
+  /// Coupling hook (issue 4): tank-frame displacement from the reference position and velocity
+  /// relative to the tank of a wall/dummy particle, applied from the next step on.
+  void set_boundary_motion(int particle, const Vec2& d_ext, const Vec2& v_ext);
+
+  const std::vector<PressureProbe>& probes() const { return probes_; }
+  const std::vector<ProbeSeries>& probe_series() const { return series_; }
+  std::vector<double> sample_probes() const;
+
+  const PhaseTimers& timers() const { return timers_; }
+  void reset_timers() { timers_.reset(); }
+  const PpeStats& last_ppe() const { return last_ppe_; }
+  int last_ppe_iterations() const { return last_ppe_.iterations; }
+
+  /// Throws fsi::Error naming step, time, particle id, kind and position for the first particle
+  /// with a non-finite position/velocity/pressure or a fluid particle outside the domain
+  /// (bounding box of the boundary particles in the tank frame, enlarged by the margin).
+  void check_guards() const;
+
+  /// Tank frame position of a particle at the current time.
+  Vec2 tank_position(int i) const { return motion_.to_tank(P_.x[i], time()); }
+  const TankMotion& motion() const { return motion_; }
+  double n0_number_density() const { return n0_; }
+  Vec2 domain_min() const { return dom_lo_; }
+  Vec2 domain_max() const { return dom_hi_; }
+  /// Approximate heap bytes held by the solver.
+  std::size_t memory_bytes() const;
+
+private:
+  void search();
+  void explicit_part();
+  void assemble_ppe();
+  void solve_ppe();
+  void correct();
+
+  FluidParams fp_;
+  SolverOptions opt_;
+  double dt_ = 0.0, l0_ = 0.0, rho_ = 0.0;
+  Vec2 g_;
+  long step_ = 0;
+  Particles P_;
+  GenerationReport gen_;
+  TankMotion motion_;
+  Kernel w_n_;
+  double n0_ = 0.0;
+  LaplacianModel lap_;
+  GradientModel grad_;
+  SurfaceParams sp_;
+  CollisionParams cp_;
+  PressurePoisson ppe_;
+  NeighborList nl_;
+  std::vector<std::uint8_t> has_list_;
+  std::vector<Vec2> scratch_;
+  std::vector<double> source_;
+  std::vector<Vec2> dv_;
+  std::vector<PressureProbe> probes_;
+  std::vector<ProbeSeries> series_;
+  PhaseTimers timers_;
+  PpeStats last_ppe_;
+  Vec2 dom_lo_, dom_hi_;
+};
+
+}  // namespace fsi::fluid

@@ -1,0 +1,114 @@
+#include "fluid/participant.hpp"
+
+#include "common/case_reader.hpp"
+#include "common/error.hpp"
+#include "common/protocol.hpp"
+#include "common/transport.hpp"
+#include "fluid/fluid_output.hpp"
+#include "fluid/mps_solver.hpp"
+
+#include <chrono>
+#include <filesystem>
+#include <spdlog/spdlog.h>
+
+namespace fsi::fluid {
+
+namespace protocol = fsi::protocol;
+
+int run_participant(const std::string& case_path, const std::string& out_dir,
+                    const std::string& endpoint, const std::vector<std::string>& overrides) {
+  const Case scene = read_case(case_path, overrides);
+  SolverOptions opt;
+  opt.record_probes = false;
+  MpsSolver solver(scene, opt);
+  transport::Link link(endpoint, "fluid");
+  try {
+    const Particles& P = solver.particles();
+    std::vector<int> ids;  // the structural particles, in the order announced
+    protocol::FluidHello hello;
+    hello.solver = "mps";
+    hello.l0_m = solver.l0();
+    hello.dt_s = solver.dt();
+    hello.steps = scene.time.steps();
+    int depth_layers = 0;
+    for (int i = 0; i < P.size(); ++i) {
+      if (P.body[i] < 0) continue;
+      ids.push_back(i);
+      hello.positions.insert(hello.positions.end(), {P.x_ref[i].x(), P.x_ref[i].y()});
+      hello.normals.insert(hello.normals.end(), {P.normal[i].x(), P.normal[i].y()});
+      hello.lengths.push_back(P.kind[i] == Kind::Wall ? P.length[i] : 0.0);
+      depth_layers = std::max(depth_layers, P.layer[i]);
+    }
+    hello.depth_m = depth_layers * solver.l0();
+    link.send(protocol::encode(hello));
+    const double timeout = scene.coupling.timeout_s;
+    auto receive = [&]() {
+      const std::string bytes = link.receive(timeout);
+      return protocol::decode_frame(bytes.data(), bytes.size(), "the coupler");
+    };
+    const protocol::Frame first = receive();
+    if (first.header.type == protocol::MessageType::Reject)
+      FSI_FAIL("the coupler refused the handshake: " << protocol::decode_reason(first));
+    const protocol::Welcome welcome = protocol::decode_welcome(first);
+    const long every = scene.time.output_every();
+
+    FluidOutput out((std::filesystem::path(out_dir) / "fluid.h5").string(), scene, solver);
+    out.sample_probes();
+    out.snapshot();
+    const std::size_t n = ids.size();
+    std::vector<Vec2> d(n), v(n), a(n);
+    std::vector<double> sum_p(n);
+    for (std::uint64_t w = 0;; ++w) {
+      const protocol::Frame f = receive();
+      if (f.header.type == protocol::MessageType::Stop) {
+        spdlog::info("stop: {}", protocol::decode_reason(f));
+        break;
+      }
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto adv = protocol::decode_fluid_advance(f, n);
+      FSI_CHECK(adv.window == w, "FluidAdvance for window " << adv.window << ", expected " << w);
+      for (std::size_t j = 0; j < n; ++j) {
+        d[j] = Vec2(adv.displacement[2 * j], adv.displacement[2 * j + 1]);
+        v[j] = Vec2(adv.velocity[2 * j], adv.velocity[2 * j + 1]);
+        a[j] = Vec2(adv.acceleration[2 * j], adv.acceleration[2 * j + 1]);
+      }
+      std::fill(sum_p.begin(), sum_p.end(), 0.0);
+      for (long i = 0; i < welcome.k; ++i) {
+        for (std::size_t j = 0; j < n; ++j) {  // Eq. (2)
+          v[j] += a[j] * solver.dt();
+          d[j] += v[j] * solver.dt();
+          solver.set_boundary_motion(ids[j], d[j], v[j]);
+        }
+        try {
+          solver.step();
+        } catch (const fsi::Error&) {
+          out.file().flush();  // keep what was computed, write no garbage
+          throw;
+        }
+        for (std::size_t j = 0; j < n; ++j) sum_p[j] += P.p[ids[j]];
+        out.sample_probes();
+        if (solver.step_index() % every == 0) out.snapshot();
+      }
+      protocol::FluidResult r;
+      r.window = w;
+      r.mean_pressure.resize(n);
+      for (std::size_t j = 0; j < n; ++j) {  // Eq. (1), wetted particles only
+        r.mean_pressure[j] = hello.lengths[j] > 0 ? sum_p[j] / static_cast<double>(welcome.k) : 0.0;
+        r.force_x += r.mean_pressure[j] * hello.lengths[j] * hello.normals[2 * j];
+        r.force_y += r.mean_pressure[j] * hello.lengths[j] * hello.normals[2 * j + 1];
+      }
+      r.compute_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      link.send(protocol::encode(r));
+    }
+    out.file().flush();
+    return 0;
+  } catch (const std::exception& e) {
+    try {
+      link.send(protocol::encode_reason(protocol::MessageType::Failed, 0, e.what()));
+    } catch (...) {
+    }
+    throw;
+  }
+}
+
+}  // namespace fsi::fluid

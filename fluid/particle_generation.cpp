@@ -1,0 +1,219 @@
+#include "fluid/particle_generation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+#include "common/error.hpp"
+
+namespace fsi::fluid {
+
+int dummy_layers_for(const FluidParams& fp) {
+  if (fp.dummy_layers > 0) return fp.dummy_layers;
+  const double reach = std::max({fp.re_number_density, fp.re_laplacian - 0.5, fp.re_gradient});
+  return std::max(2, static_cast<int>(std::ceil(reach - 1e-9)) - 1);
+}
+
+namespace {
+
+struct Seg {
+  Vec2 a, b;      // end points
+  Vec2 n;         // outward unit normal (away from fluid)
+  bool both;      // thin baffle
+  int body;       // beam index or -1
+};
+
+struct BPoint {
+  Vec2 x, n;
+  double length;
+  int layer;
+  int body;
+  Kind kind;
+};
+
+Vec2 outward_of(const Vec2& a, const Vec2& b, const std::string& side, const std::string& where) {
+  const Vec2 d = b - a;
+  FSI_CHECK(d.norm() > 0.0, where << ": zero-length segment at (" << a.x() << ", " << a.y() << ")");
+  const Vec2 t = d.normalized();
+  const Vec2 right{t.y(), -t.x()};
+  if (side == "left" || side == "both") return right;  // fluid on the left -> outward is right
+  if (side == "right") return -right;
+  FSI_FAIL(where << ": fluid_side must be left, right or both, got '" << side << "'");
+}
+
+// Hash grid for dropping near-duplicates.
+struct PointSet {
+  double h;
+  std::unordered_map<long long, std::vector<Vec2>> cells;
+  static long long key(long ix, long iy) { return (static_cast<long long>(ix) << 32) ^ (iy & 0xffffffffLL); }
+  bool near(const Vec2& p, double d) const {
+    const long ix = static_cast<long>(std::floor(p.x() / h)), iy = static_cast<long>(std::floor(p.y() / h));
+    for (long a = ix - 1; a <= ix + 1; ++a)
+      for (long b = iy - 1; b <= iy + 1; ++b) {
+        auto it = cells.find(key(a, b));
+        if (it == cells.end()) continue;
+        for (const Vec2& q : it->second)
+          if ((q - p).squaredNorm() < d * d) return true;
+      }
+    return false;
+  }
+  void insert(const Vec2& p) {
+    cells[key(static_cast<long>(std::floor(p.x() / h)), static_cast<long>(std::floor(p.y() / h)))].push_back(p);
+  }
+};
+
+}  // namespace
+
+Particles generate_particles(const Case& c, GenerationReport* report) {
+  FSI_CHECK(c.fluid.has_value(), "scene '" << c.name << "' has no [fluid] section");
+  const FluidParams& fp = *c.fluid;
+  const double l0 = fp.l0_m;
+  FSI_CHECK(l0 > 0.0, "fluid.l0 must be > 0, got " << l0);
+  FSI_CHECK(!c.fluid_blocks.empty(), "scene '" << c.name << "' has no [[fluid_block]]");
+  const int layers = dummy_layers_for(fp);
+
+  // Segments of all walls and beams.
+  std::vector<Seg> segs;
+  std::vector<std::vector<int>> chains;  // consecutive segment indices per polyline (for corners)
+  std::vector<bool> chain_closed;
+  for (const WallSpec& w : c.walls) {
+    const std::string where = "wall '" + w.name + "'";
+    FSI_CHECK(w.points.size() >= 2, where << " needs at least 2 points");
+    const bool both = w.fluid_side == "both";
+    std::vector<int> chain;
+    const std::size_t np = w.points.size();
+    const std::size_t ns = w.closed ? np : np - 1;
+    for (std::size_t s = 0; s < ns; ++s) {
+      const Vec2 a = w.points[s], b = w.points[(s + 1) % np];
+      chain.push_back(static_cast<int>(segs.size()));
+      segs.push_back({a, b, outward_of(a, b, w.fluid_side, where), both, -1});
+    }
+    chains.push_back(chain);
+    chain_closed.push_back(w.closed);
+  }
+  for (std::size_t bi = 0; bi < c.beams.size(); ++bi) {
+    const BeamSpec& bm = c.beams[bi];
+    const std::string where = "beam '" + bm.name + "'";
+    const bool both = bm.fluid_side == "both";
+    Vec2 n = outward_of(bm.start, bm.end, bm.fluid_side, where);
+    chains.push_back({static_cast<int>(segs.size())});
+    chain_closed.push_back(false);
+    segs.push_back({bm.start, bm.end, n, both, static_cast<int>(bi)});
+  }
+
+  // Candidate boundary points.
+  std::vector<BPoint> cand;
+  for (const Seg& s : segs) {
+    const double len = (s.b - s.a).norm();
+    const int m = std::max(1, static_cast<int>(std::lround(len / l0)));
+    const Vec2 t = (s.b - s.a) / len;
+    const int kmax = s.both ? 0 : layers;
+    for (int k = 0; k <= kmax; ++k)
+      for (int i = 0; i < m; ++i) {
+        const double off = s.both ? 0.0 : (k + 0.5) * l0;
+        const Vec2 x = s.a + (i + 0.5) * (len / m) * t + off * s.n;
+        cand.push_back({x, s.n, k == 0 ? len / m : 0.0, k, s.body, k == 0 ? Kind::Wall : Kind::Dummy});
+      }
+  }
+  // Corner fill: within a polyline, and between any two segments sharing an end point.
+  const auto corner = [&](const Seg& s1, const Seg& s2, const Vec2& v, const Vec2& d2_away) {
+    if (s1.both || s2.both) return;
+    if (std::abs(s1.n.dot(s2.n)) > 1.0 - 1e-9) return;  // collinear
+    if (d2_away.dot(s1.n) > 1e-12) return;                // outer side concave: layers overlap
+    Vec2 bis = s1.n + s2.n;
+    bis = bis.norm() > 0 ? bis.normalized() : s1.n;
+    for (int a = 0; a <= layers; ++a)
+      for (int b = 0; b <= layers; ++b) {
+        const int k = std::max(a, b);
+        const Vec2 x = v + (a + 0.5) * l0 * s1.n + (b + 0.5) * l0 * s2.n;
+        cand.push_back({x, bis, 0.0, k, s1.body, k == 0 ? Kind::Wall : Kind::Dummy});
+      }
+  };
+  const double tol = 1e-6 * l0;
+  for (std::size_t i = 0; i < segs.size(); ++i)
+    for (std::size_t j = i + 1; j < segs.size(); ++j) {
+      const Seg& s1 = segs[i];
+      const Seg& s2 = segs[j];
+      // All end-point pairs; the direction of s2 away from the shared vertex decides convexity.
+      const Vec2 e1[2] = {s1.a, s1.b};
+      const Vec2 e2[2] = {s2.a, s2.b};
+      for (int p = 0; p < 2; ++p)
+        for (int q = 0; q < 2; ++q)
+          if ((e1[p] - e2[q]).norm() < tol) {
+            const Vec2 v = e1[p];
+            const Vec2 d2 = (e2[1 - q] - v).normalized();
+            corner(s1, s2, v, d2);
+          }
+    }
+
+  // Accept lower layers first; drop near-duplicates.
+  std::stable_sort(cand.begin(), cand.end(), [](const BPoint& a, const BPoint& b) { return a.layer < b.layer; });
+  PointSet accepted{l0, {}};
+  std::vector<BPoint> bpts;
+  for (const BPoint& b : cand) {
+    if (accepted.near(b.x, 0.5 * l0)) continue;
+    accepted.insert(b.x);
+    bpts.push_back(b);
+  }
+
+  Particles P;
+  // Fluid.
+  for (const FluidBlock& fb : c.fluid_blocks) {
+    const Vec2 size = fb.max - fb.min;
+    FSI_CHECK(size.x() > 0 && size.y() > 0, "fluid_block must have max > min");
+    const int nx = static_cast<int>(std::lround(size.x() / l0));
+    const int ny = static_cast<int>(std::lround(size.y() / l0));
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const Vec2 x = fb.min + Vec2((i + 0.5) * l0, (j + 0.5) * l0);
+        if (accepted.near(x, 0.5 * l0)) continue;
+        P.add(Kind::Fluid, x);
+      }
+  }
+  const int nfluid = P.size();
+  FSI_CHECK(nfluid > 0, "scene '" << c.name << "': the fluid blocks hold no particle at l0 = " << l0);
+  for (const BPoint& b : bpts) {
+    const int id = P.add(b.kind, b.x);
+    P.normal[id] = b.n;
+    P.length[id] = b.length;
+    P.layer[id] = b.layer;
+    P.body[id] = b.body;
+  }
+  // Parents: nearest wall-layer particle (grid of wall particles).
+  {
+    PointSet dummy{l0, {}};
+    std::unordered_map<long long, std::vector<int>> cells;
+    const double h = l0;
+    const auto key = [&](const Vec2& p) {
+      return PointSet::key(static_cast<long>(std::floor(p.x() / h)), static_cast<long>(std::floor(p.y() / h)));
+    };
+    for (int i = nfluid; i < P.size(); ++i)
+      if (P.kind[i] == Kind::Wall) cells[key(P.x[i])].push_back(i);
+    for (int i = nfluid; i < P.size(); ++i) {
+      if (P.kind[i] != Kind::Dummy) continue;
+      const int reach = P.layer[i] + 2;
+      const long ix = static_cast<long>(std::floor(P.x[i].x() / h)), iy = static_cast<long>(std::floor(P.x[i].y() / h));
+      double best = 1e300;
+      int arg = -1;
+      for (long a = ix - reach; a <= ix + reach; ++a)
+        for (long b = iy - reach; b <= iy + reach; ++b) {
+          auto it = cells.find(PointSet::key(a, b));
+          if (it == cells.end()) continue;
+          for (int j : it->second) {
+            const double d = (P.x[j] - P.x[i]).squaredNorm();
+            if (d < best) best = d, arg = j;
+          }
+        }
+      P.parent[i] = arg;  // -1 only for isolated dummies (never happens for generated layers)
+    }
+  }
+  if (report) {
+    report->fluid = nfluid;
+    report->wall = P.count(Kind::Wall);
+    report->dummy = P.count(Kind::Dummy);
+    report->dummy_layers = layers;
+  }
+  return P;
+}
+
+}  // namespace fsi::fluid

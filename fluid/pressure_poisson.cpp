@@ -1,0 +1,185 @@
+#include "fluid/pressure_poisson.hpp"
+
+#include <Eigen/IterativeLinearSolvers>
+#include <algorithm>
+#include <cmath>
+
+#include "common/error.hpp"
+
+namespace fsi::fluid {
+
+Preconditioner preconditioner_from_name(const std::string& s) {
+  if (s == "none") return Preconditioner::None;
+  if (s == "diagonal") return Preconditioner::Diagonal;
+  if (s == "ichol") return Preconditioner::IncompleteCholesky;
+  FSI_FAIL("fluid.ppe_preconditioner: unknown preconditioner '" << s << "'. Valid choices are: diagonal, ichol, none");
+}
+
+const char* to_string(Preconditioner p) {
+  switch (p) {
+    case Preconditioner::None: return "none";
+    case Preconditioner::Diagonal: return "diagonal";
+    case Preconditioner::IncompleteCholesky: return "ichol";
+  }
+  return "?";
+}
+
+void PressurePoisson::assemble(const Particles& P, const std::vector<Vec2>& x, const NeighborList& nl,
+                               const std::vector<std::uint8_t>& surface, const std::vector<double>& source) {
+  const int np = P.size();
+  row_of_.assign(x.size(), -1);
+  particle_of_.clear();
+  for (int i = 0; i < np; ++i)
+    if (P.in_ppe(i) && !surface[i]) {
+      row_of_[i] = static_cast<int>(particle_of_.size());
+      particle_of_.push_back(i);
+    }
+  const int nu = static_cast<int>(particle_of_.size());
+  const double re2 = lap_.kernel().radius() * lap_.kernel().radius();
+  const double full = lap_.full_coefficient_sum();
+
+  // Pass 1: row lengths (diagonal + unknown neighbours in radius), surface contact.
+  row_count_.assign(static_cast<std::size_t>(nu) + 1, 0);
+  touches_surface_.assign(static_cast<std::size_t>(nu), 0);
+#pragma omp parallel for schedule(static)
+  for (int r = 0; r < nu; ++r) {
+    const int i = particle_of_[r];
+    int c = 1;
+    std::uint8_t ts = 0;
+    for (int k = nl.begin(i); k < nl.end(i); ++k) {
+      const int j = nl.at(k);
+      if (!P.in_ppe(j) || (x[j] - x[i]).squaredNorm() >= re2) continue;
+      if (row_of_[j] >= 0)
+        ++c;
+      else
+        ts = 1;
+    }
+    row_count_[r + 1] = c;
+    touches_surface_[r] = ts;
+  }
+  for (int r = 0; r < nu; ++r) row_count_[r + 1] += row_count_[r];
+
+  A_.resize(nu, nu);
+  A_.resizeNonZeros(row_count_[nu]);
+  int* outer = A_.outerIndexPtr();
+  int* inner = A_.innerIndexPtr();
+  double* val = A_.valuePtr();
+  std::copy(row_count_.begin(), row_count_.end(), outer);
+  b_.resize(nu);
+
+  // Pass 2: values, each row sorted by column.
+#pragma omp parallel for schedule(static)
+  for (int r = 0; r < nu; ++r) {
+    const int i = particle_of_[r];
+    int pos = outer[r];
+    const int first = pos;
+    double diag = 0.0;
+    inner[pos] = r;
+    val[pos] = 0.0;
+    ++pos;
+    double all = 0.0;  // sum of a_ij over every neighbour, dummies included
+    for (int k = nl.begin(i); k < nl.end(i); ++k) {
+      const int j = nl.at(k);
+      const double r2 = (x[j] - x[i]).squaredNorm();
+      if (r2 >= re2) continue;
+      const double a = lap_.coefficient(std::sqrt(r2));
+      all += a;
+      if (!P.in_ppe(j)) continue;
+      diag += a;
+      if (row_of_[j] >= 0) {
+        inner[pos] = row_of_[j];
+        val[pos] = -a;
+        ++pos;
+      }
+    }
+    if (prm_.air_deficit) diag += std::max(0.0, full - all);
+    val[first] = diag;
+    // insertion sort of (inner, val) in [first, pos)
+    for (int a = first + 1; a < pos; ++a) {
+      const int ci = inner[a];
+      const double cv = val[a];
+      int b = a - 1;
+      while (b >= first && inner[b] > ci) {
+        inner[b + 1] = inner[b];
+        val[b + 1] = val[b];
+        --b;
+      }
+      inner[b + 1] = ci;
+      val[b + 1] = cv;
+    }
+    b_[r] = -source[i];
+  }
+
+  // Groups of unknowns without free-surface contact: flood fill from touching rows.
+  std::vector<std::uint8_t> reached(touches_surface_);
+  std::vector<int> stack;
+  for (int r = 0; r < nu; ++r)
+    if (reached[r]) stack.push_back(r);
+  while (!stack.empty()) {
+    const int r = stack.back();
+    stack.pop_back();
+    for (int k = outer[r]; k < outer[r + 1]; ++k) {
+      const int c = inner[k];
+      if (!reached[c]) {
+        reached[c] = 1;
+        stack.push_back(c);
+      }
+    }
+  }
+  isolated_ = 0;
+  for (int r = 0; r < nu; ++r) {
+    if (reached[r]) continue;
+    ++isolated_;
+    // Decouple: identity row, zero right-hand side (its neighbours are unreached too, so the
+    // matrix stays symmetric).
+    for (int k = outer[r]; k < outer[r + 1]; ++k) val[k] = inner[k] == r ? 1.0 : 0.0;
+    b_[r] = 0.0;
+  }
+}
+
+namespace {
+template <class Pre>
+void run_cg(const PressurePoisson::Matrix& A, const Eigen::VectorXd& b, Eigen::VectorXd& x, const PpeParams& prm,
+            PpeStats& st) {
+  Eigen::ConjugateGradient<PressurePoisson::Matrix, Eigen::Lower | Eigen::Upper, Pre> cg;
+  cg.setTolerance(prm.tolerance);
+  cg.setMaxIterations(prm.max_iterations);
+  cg.compute(A);
+  FSI_CHECK(cg.info() == Eigen::Success, "PPE preconditioner setup failed");
+  x = cg.solveWithGuess(b, x);
+  st.iterations = static_cast<int>(cg.iterations());
+  st.relative_residual = cg.error();
+}
+}  // namespace
+
+PpeStats PressurePoisson::solve(const Particles& P, const std::vector<std::uint8_t>& surface, std::vector<double>& p) {
+  PpeStats st;
+  const int nu = static_cast<int>(particle_of_.size());
+  st.unknowns = nu;
+  st.nonzeros = static_cast<long>(A_.nonZeros());
+  st.isolated = isolated_;
+  sol_.resize(nu);
+  for (int r = 0; r < nu; ++r) sol_[r] = p[particle_of_[r]];
+  if (nu > 0) {
+    switch (prm_.preconditioner) {
+      case Preconditioner::None: run_cg<Eigen::IdentityPreconditioner>(A_, b_, sol_, prm_, st); break;
+      case Preconditioner::Diagonal: run_cg<Eigen::DiagonalPreconditioner<double>>(A_, b_, sol_, prm_, st); break;
+      case Preconditioner::IncompleteCholesky:
+        run_cg<Eigen::IncompleteCholesky<double, Eigen::Lower, Eigen::AMDOrdering<int>>>(A_, b_, sol_, prm_, st);
+        break;
+    }
+  }
+  const int np = P.size();
+  for (int i = 0; i < np; ++i)
+    if (P.in_ppe(i) && surface[i]) p[i] = 0.0;
+  for (int r = 0; r < nu; ++r) p[particle_of_[r]] = sol_[r];
+  return st;
+}
+
+std::size_t PressurePoisson::memory_bytes() const {
+  return static_cast<std::size_t>(A_.nonZeros()) * (sizeof(double) + sizeof(int)) +
+         (row_of_.capacity() + particle_of_.capacity() + row_count_.capacity()) * sizeof(int) +
+         static_cast<std::size_t>(b_.size() + sol_.size()) * sizeof(double) * 6;
+}
+
+}  // namespace fsi::fluid

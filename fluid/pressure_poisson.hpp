@@ -1,0 +1,88 @@
+#pragma once
+// Pressure Poisson equation (PPE) of the semi-implicit MPS step, assembly and solve.
+//
+//   <lap p>_i = (1 - gamma) rho/dt <div u*>_i - gamma rho/dt^2 (n*_i - n0)/n0
+// mixed source term of Tanaka & Masunaga 2010 (J. Comput. Phys. 229) and Lee et al. 2011
+// (CMAME 200), as used in MLParticle-SJTU (Zhang & Wan). Unknowns: fluid and wall particles not
+// on the free surface; free-surface particles are Dirichlet p = 0; dummies take no part.
+// With the Laplacian model a_ij = 2d/(lambda n0) w_ij (laplacian_model.hpp) the row of unknown i,
+// multiplied by -1, is
+//   (sum_{j in fluid+wall} a_ij) p_i - sum_{j unknown} a_ij p_j = -b_i
+// Air deficit (default on): a particle near the free surface misses part of its ideal
+// neighbourhood; left out, those neighbours act like p_j = p_i (a no-flux condition one row
+// below the surface), which underestimates the pressure in the top rows by ~ rho g re. Treating
+// the missing part as air at p = 0 adds coef * max(0, n0_lap - sum_j w_ij) (j over all kinds,
+// dummies included, so walls are not mistaken for air) to the diagonal only: the matrix stays
+// symmetric and becomes more diagonally dominant. (The idea of the "space potential particles"
+// of Tsukamoto et al. 2016 in MPS, here in its simplest diagonal form.)
+// The result is
+// a symmetric positive definite M-matrix whenever each connected group of unknowns touches the
+// free surface; groups that do not (e.g. a pocket of wall particles cut off from fluid and
+// surface) are detected and set to p = 0 instead of making the matrix singular.
+//
+// Solver: Eigen ConjugateGradient (multithreaded row-major SpMV), warm-started from the
+// previous pressure, relative residual |r|/|b| < fluid.ppe_tolerance. Preconditioner by name
+// (fluid.ppe_preconditioner): "diagonal" (Jacobi), "ichol" (Eigen IncompleteCholesky, rebuilt each
+// step), "none". See fluid/README.md for the measured costs.
+
+#include <Eigen/Sparse>
+#include <string>
+#include <vector>
+
+#include "fluid/laplacian_model.hpp"
+
+namespace fsi::fluid {
+
+enum class Preconditioner { None, Diagonal, IncompleteCholesky };
+Preconditioner preconditioner_from_name(const std::string& s);
+const char* to_string(Preconditioner p);
+
+struct PpeParams {
+  /// Treat the empty part of a particle's Laplacian neighbourhood as air at p = 0 (see header).
+  bool air_deficit = true;
+  double tolerance = 1e-8;
+  int max_iterations = 2000;
+  Preconditioner preconditioner = Preconditioner::Diagonal;
+};
+
+struct PpeStats {
+  int unknowns = 0;
+  long nonzeros = 0;
+  int iterations = 0;
+  double relative_residual = 0.0;
+  int isolated = 0;  ///< unknowns in groups without a free-surface neighbour, set to 0
+};
+
+class PressurePoisson {
+public:
+  using Matrix = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
+
+  PressurePoisson() = default;
+  PressurePoisson(const LaplacianModel& lap, const PpeParams& prm) : lap_(lap), prm_(prm) {}
+
+  /// Assembles the system at positions x: unknowns are in_ppe && !surface; `source` is b_i for
+  /// every particle (only unknowns read).
+  void assemble(const Particles& P, const std::vector<Vec2>& x, const NeighborList& nl,
+                const std::vector<std::uint8_t>& surface, const std::vector<double>& source);
+
+  /// Solves, warm-started from p (per particle); writes p of unknowns and sets p = 0 on
+  /// free-surface fluid/wall particles. Dummy pressures are left to the caller.
+  PpeStats solve(const Particles& P, const std::vector<std::uint8_t>& surface, std::vector<double>& p);
+
+  const Matrix& matrix() const { return A_; }
+  const Eigen::VectorXd& rhs() const { return b_; }
+  const std::vector<int>& unknown_of() const { return row_of_; }  ///< particle -> row or -1
+  std::size_t memory_bytes() const;
+
+private:
+  LaplacianModel lap_;
+  PpeParams prm_;
+  Matrix A_;
+  Eigen::VectorXd b_, sol_;
+  std::vector<int> row_of_, particle_of_;
+  std::vector<int> row_count_;
+  std::vector<std::uint8_t> touches_surface_;
+  int isolated_ = 0;
+};
+
+}  // namespace fsi::fluid

@@ -1,0 +1,17 @@
+# Fluid solver tests (CI, each well under 30 s) and the acceptance runner (not in CI: the full
+# acceptance runs take minutes; `./fsi validate` or `fsi_fluid_acceptance <scene>` runs them).
+add_executable(fsi_fluid_tests
+  test_kernel.cpp
+  test_operators.cpp
+  test_neighbor_search.cpp
+  test_particle_generation.cpp
+  test_free_surface.cpp
+  test_motion.cpp
+  test_pressure_poisson.cpp
+  test_solver.cpp
+)
+target_link_libraries(fsi_fluid_tests PRIVATE fsi_fluid GTest::gtest_main)
+gtest_discover_tests(fsi_fluid_tests DISCOVERY_TIMEOUT 30 PROPERTIES LABELS fluid)
+
+add_executable(fsi_fluid_acceptance fluid_acceptance.cpp)
+target_link_libraries(fsi_fluid_acceptance PRIVATE fsi_fluid CLI11::CLI11)

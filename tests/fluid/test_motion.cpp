@@ -1,0 +1,70 @@
+// Roll kinematics: theta(t), wall velocity = omega x r (matches finite differences of the
+// positions), tank/inertial transforms inverse of each other.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "common/error.hpp"
+#include "fluid/motion.hpp"
+
+using namespace fsi::fluid;
+
+TEST(Motion, RollKinematics) {
+  fsi::MotionParams m;
+  m.kind = "roll";
+  m.amplitude_deg = 4.0;
+  m.omega_rad_s = 5.38;
+  m.pivot = {0.45, 0.0};
+  const TankMotion tm(m);
+  const double A = 4.0 * M_PI / 180.0;
+  EXPECT_NEAR(tm.angle(0.3), A * std::sin(5.38 * 0.3), 1e-15);
+  Particles P;
+  const int i = P.add(Kind::Wall, Vec2(0.0, 0.508));
+  const double t = 0.41, h = 1e-6;
+  tm.apply(P, t + h);
+  const Vec2 xp = P.x[i];
+  tm.apply(P, t - h);
+  const Vec2 xm = P.x[i];
+  tm.apply(P, t);
+  EXPECT_LT((P.v[i] - (xp - xm) / (2 * h)).norm(), 1e-7);
+  EXPECT_LT((tm.to_tank(P.x[i], t) - Vec2(0.0, 0.508)).norm(), 1e-14);
+  EXPECT_NEAR((P.x[i] - m.pivot).norm(), (Vec2(0.0, 0.508) - m.pivot).norm(), 1e-14);
+  // theta > 0 is counter-clockwise: the left roof corner moves down-left when theta grows.
+  EXPECT_NEAR(tm.rate(0.0), A * 5.38, 1e-14);
+}
+
+TEST(Motion, RampStartsAtRest) {
+  fsi::MotionParams m;
+  m.kind = "roll";
+  m.amplitude_deg = 4.0;
+  m.omega_rad_s = 5.38;
+  m.ramp_s = 1.0;
+  const TankMotion tm(m);
+  EXPECT_NEAR(tm.rate(0.0), 0.0, 1e-15);
+  EXPECT_NEAR(tm.angle(2.0), 4.0 * M_PI / 180.0 * std::sin(5.38 * 2.0), 1e-15);
+}
+
+TEST(Motion, ExternalHookComposesWithRoll) {
+  fsi::MotionParams m;
+  m.kind = "roll";
+  m.amplitude_deg = 10.0;
+  m.omega_rad_s = 1.0;
+  const TankMotion tm(m);
+  Particles P;
+  const int i = P.add(Kind::Wall, Vec2(1.0, 0.0));
+  P.d_ext[i] = Vec2(0.0, 0.01);
+  P.v_ext[i] = Vec2(0.0, 0.2);
+  const double t = 0.7, h = 1e-6;
+  tm.apply(P, t);
+  EXPECT_LT((tm.to_tank(P.x[i], t) - Vec2(1.0, 0.01)).norm(), 1e-14);
+  const double th = tm.angle(t);
+  const Vec2 expect = tm.rate(t) * Vec2(-P.x[i].y(), P.x[i].x()) + 0.2 * Vec2(-std::sin(th), std::cos(th));
+  EXPECT_LT((P.v[i] - expect).norm(), 1e-14);
+  (void)h;
+}
+
+TEST(Motion, UnknownKind) {
+  fsi::MotionParams m;
+  m.kind = "heave";
+  EXPECT_THROW(TankMotion{m}, fsi::Error);
+}

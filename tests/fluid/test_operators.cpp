@@ -1,0 +1,86 @@
+// MPS operators on the ideal lattice, over every kernel, radius and gradient model.
+// Tolerance 1e-10 (issue): on an interior point of the square lattice, with n0 and lambda from
+// the same lattice (kernel.cpp), the Laplacian model is exact for x^2 + y^2 (sum w r^2 = lambda n0)
+// and every gradient model of gradient_model.hpp is exact for linear fields
+// (sum w r r^T/|r|^2 = n0/2 I and sum w r/|r|^2 = 0), so only rounding remains.
+#include <gtest/gtest.h>
+
+#include "fluid/gradient_model.hpp"
+#include "fluid/laplacian_model.hpp"
+
+using namespace fsi::fluid;
+
+namespace {
+struct Lattice {
+  Particles P;
+  NeighborList nl;
+  std::vector<int> interior;
+};
+
+Lattice make_lattice(double l0, double re_max_l0) {
+  Lattice L;
+  const int m = 25;
+  const Vec2 origin(0.37, -0.21);  // off-origin, so p_i != 0
+  for (int j = 0; j < m; ++j)
+    for (int i = 0; i < m; ++i) L.P.add(Kind::Fluid, origin + Vec2(i * l0, j * l0));
+  std::vector<std::uint8_t> all(L.P.x.size(), 1);
+  L.nl.build(L.P.x, all, (re_max_l0 + 0.1) * l0);
+  const int margin = static_cast<int>(std::ceil(re_max_l0)) + 1;
+  for (int j = margin; j < m - margin; ++j)
+    for (int i = margin; i < m - margin; ++i) L.interior.push_back(j * m + i);
+  return L;
+}
+}  // namespace
+
+class OperatorTest : public ::testing::TestWithParam<std::tuple<KernelKind, double>> {};
+
+TEST_P(OperatorTest, LaplacianOfQuadraticIsFour) {
+  const auto [kind, re] = GetParam();
+  const double l0 = 0.01;
+  Lattice L = make_lattice(l0, re);
+  const Kernel w(kind, re * l0);
+  const LaplacianModel lap(w, lattice_constants(w, l0));
+  const auto phi = [&](int j) { return L.P.x[j].squaredNorm(); };
+  const auto lin = [&](int j) { return 3.0 * L.P.x[j].x() - 2.0 * L.P.x[j].y() + 1.0; };
+  for (int i : L.interior) {
+    EXPECT_NEAR(lap.apply(i, L.P.x, L.nl, phi, [](int) { return true; }), 4.0, 1e-10);
+    EXPECT_NEAR(lap.apply(i, L.P.x, L.nl, lin, [](int) { return true; }), 0.0, 1e-10);
+  }
+}
+
+TEST_P(OperatorTest, GradientOfLinearFieldIsExact) {
+  const auto [kind, re] = GetParam();
+  const double l0 = 0.01;
+  Lattice L = make_lattice(l0, re);
+  const Kernel w(kind, re * l0);
+  const double n0 = lattice_constants(w, l0).n0;
+  const auto lin = [&](int j) { return 3.0 * L.P.x[j].x() - 2.0 * L.P.x[j].y() + 1.0; };
+  for (GradientKind g : {GradientKind::Difference, GradientKind::Min, GradientKind::Sum}) {
+    const GradientModel grad(g, w, n0);
+    for (int i : L.interior) {
+      const Vec2 gr = grad.gradient(i, L.P.x, L.nl, lin, [](int) { return true; });
+      EXPECT_NEAR(gr.x(), 3.0, 1e-10) << to_string(g);
+      EXPECT_NEAR(gr.y(), -2.0, 1e-10) << to_string(g);
+    }
+  }
+}
+
+TEST_P(OperatorTest, DivergenceOfLinearVelocityIsExact) {
+  const auto [kind, re] = GetParam();
+  const double l0 = 0.01;
+  Lattice L = make_lattice(l0, re);
+  const Kernel w(kind, re * l0);
+  const GradientModel grad(GradientKind::Difference, w, lattice_constants(w, l0).n0);
+  std::vector<Vec2> u(L.P.x.size());
+  for (std::size_t j = 0; j < u.size(); ++j) u[j] = Vec2(2.0 * L.P.x[j].x() + L.P.x[j].y(), 0.5 * L.P.x[j].x() - 3.0 * L.P.x[j].y());
+  for (int i : L.interior) EXPECT_NEAR(grad.divergence(i, L.P.x, L.nl, u, [](int) { return true; }), -1.0, 1e-10);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllKernels, OperatorTest,
+                         ::testing::Combine(::testing::Values(KernelKind::NonSingular, KernelKind::Classic),
+                                            ::testing::Values(2.1, 3.1, 4.0)),
+                         [](const auto& info) {
+                           const double re = std::get<1>(info.param);
+                           return std::string(to_string(std::get<0>(info.param))) + "_re" +
+                                  std::to_string(static_cast<int>(re * 10));
+                         });

@@ -1,0 +1,91 @@
+// Solver-level tests: short hydrostatic run (CI time), probes, guards, reproducibility.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <limits>
+
+#include "common/error.hpp"
+#include "fluid/mps_solver.hpp"
+#include "fluid/validation.hpp"
+#include "scenes.hpp"
+
+using namespace fsi::fluid;
+
+// Short hydrostatic run: tank 0.2 x 0.15 m, water h = 0.1 m, l0 = 0.005 m, dt = 2e-4 s.
+// Bottom-centre probe averaged over 0.5-1.0 s within 3 % of rho g h (issue acceptance is 2 % at
+// l0 = 0.004 after 1 s settling; at l0 = h/20 the wall-layer offset alone is l0/(2h) = 2.5 %).
+TEST(Hydrostatic, ShortRunMatchesRhoGH) {
+  fsi::Case c = test::hydrostatic(0.005, 0.2, 0.15, 0.1, 2e-4);
+  const HydrostaticResult r = check_hydrostatic(c, "bottom", 0.5, 0.5);
+  std::printf("%s\n", r.report().c_str());
+  EXPECT_NEAR(r.mean_pa, r.expected_pa, 0.03 * r.expected_pa);
+  EXPECT_LT(r.std_pa, 0.05 * r.mean_pa);
+  EXPECT_LT(r.max_speed_m_s, 0.02);
+  EXPECT_NEAR(r.surface_level_m, r.expected_level_m, 0.5 * r.l0_m);
+}
+
+TEST(Probes, MembersAndDefaultRadius) {
+  fsi::Case c = test::hydrostatic(0.01, 0.2, 0.15, 0.1);
+  MpsSolver s(c);
+  ASSERT_EQ(s.probes().size(), 1u);
+  const PressureProbe& p = s.probes()[0];
+  EXPECT_DOUBLE_EQ(p.radius(), 0.02);
+  // Bottom wall particles at x = 0.085, 0.095, 0.105, 0.115 (within 2 l0 of x = 0.1).
+  EXPECT_EQ(p.members().size(), 4u);
+  c.probes[0].position = fsi::Vec2(0.1, 0.5);
+  EXPECT_THROW(MpsSolver{c}, fsi::Error);
+}
+
+TEST(Guards, ParticleLeavingTheDomainNamesStepAndParticle) {
+  fsi::Case c = test::hydrostatic(0.01, 0.2, 0.15, 0.1);
+  c.walls.clear();  // no walls: the block falls out of its own bounding box
+  c.probes.clear();
+  MpsSolver s(c);
+  try {
+    for (int k = 0; k < 100000; ++k) s.step();
+    FAIL() << "no guard fired";
+  } catch (const fsi::Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("step"), std::string::npos) << m;
+    EXPECT_NE(m.find("fluid particle"), std::string::npos) << m;
+    EXPECT_NE(m.find("left the domain"), std::string::npos) << m;
+  }
+}
+
+TEST(Guards, NonFiniteValue) {
+  fsi::Case c = test::hydrostatic(0.01, 0.2, 0.15, 0.1);
+  MpsSolver s(c);
+  const int wall = s.particles().size() - 1;
+  s.set_boundary_motion(wall, fsi::Vec2(std::numeric_limits<double>::quiet_NaN(), 0.0), fsi::Vec2::Zero());
+  try {
+    s.step();
+    FAIL() << "no guard fired";
+  } catch (const fsi::Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("non-finite"), std::string::npos) << m;
+    EXPECT_NE(m.find("step 1"), std::string::npos) << m;
+  }
+}
+
+TEST(Reproducibility, SameResultRunToRun) {
+  fsi::Case c = test::dam_break(0.01, 2e-4);
+  MpsSolver a(c), b(c);
+  for (int k = 0; k < 100; ++k) {
+    a.step();
+    b.step();
+  }
+  for (int i = 0; i < a.particles().size(); ++i) {
+    ASSERT_EQ(a.pressure()[i], b.pressure()[i]);
+    ASSERT_EQ(a.positions()[i], b.positions()[i]);
+  }
+}
+
+TEST(Solver, RejectsUnknownModelNames) {
+  fsi::Case c = test::hydrostatic(0.01, 0.2, 0.15, 0.1);
+  c.fluid->pressure_gradient = "tanaka-x";
+  EXPECT_THROW(MpsSolver{c}, fsi::Error);
+  c.fluid->pressure_gradient = "min";
+  c.fluid->ppe_preconditioner = "amg";
+  EXPECT_THROW(MpsSolver{c}, fsi::Error);
+}

@@ -490,7 +490,7 @@ Case build_case(const toml::table& root, Context& ctx, const std::string& direct
       p.surface_asymmetry =
           f.number("surface_asymmetry", p.surface_asymmetry, between(0.0, 2.0), "[l0]");
       p.pressure_gradient = f.choice("pressure_gradient", p.pressure_gradient,
-                                     {"tanaka", "koshizuka", "symmetric"});
+                                     {"min", "sum", "difference"});
       p.collision_coefficient =
           f.number("collision_coefficient", p.collision_coefficient, between(0.0, 1.0), "[-]");
       p.collision_distance =

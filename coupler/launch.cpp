@@ -3,6 +3,7 @@
 #include "common/case_reader.hpp"
 #include "common/error.hpp"
 #include "common/summary.hpp"
+#include "coupler/weak_coupling.hpp"
 
 #include <cerrno>
 #include <chrono>
@@ -87,10 +88,10 @@ int launch(const LaunchOptions& o) {
             << "[launch] processes: " << join(processes, ", ") << "\n"
             << "[launch] results: " << o.out_dir << std::endl;
 
-  FSI_CHECK(processes.size() == 1,
-            o.case_path << ": this scene couples fluid and elastic beams, which needs the "
-                           "fsi-coupler schedule of the coupling issue; it is not implemented in "
-                           "this version. Run a fluid-only or structure-only scene instead");
+  if (scene.coupled()) {
+    coupling::CoupledRunOptions co{o.case_path, o.out_dir, o.overrides, executable_dir()};
+    return coupling::run_weak_coupling(scene, co);
+  }
   const std::string exe = executable_dir() + "/" + processes.front();
   FSI_CHECK(access(exe.c_str(), X_OK) == 0,
             exe << " is not built; run ./fsi run (which builds) or cmake --build build");

@@ -1,0 +1,317 @@
+#include "coupler/weak_coupling.hpp"
+
+#include "common/error.hpp"
+#include "common/protocol.hpp"
+#include "common/results.hpp"
+#include "common/summary.hpp"
+#include "common/transport.hpp"
+#include "coupler/interface_mapping.hpp"
+#include "coupler/processes.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <unistd.h>
+
+namespace fsi::coupling {
+
+namespace fs = std::filesystem;
+namespace protocol = fsi::protocol;
+using protocol::MessageType;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string hms(double s) {
+  char b[32];
+  const long t = std::lround(s);
+  std::snprintf(b, sizeof b, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
+  return b;
+}
+
+/// The structure executable: structure.command if given (a path, relative to the working
+/// folder or else to the case folder), fsi-structure otherwise.
+std::string structure_executable(const Case& scene, const std::string& bin_dir) {
+  if (scene.structure.command.empty()) return bin_dir + "/fsi-structure";
+  fs::path p = scene.structure.command;
+  if (!fs::exists(p) && p.is_relative() && fs::exists(fs::path(scene.directory) / p))
+    p = fs::path(scene.directory) / p;
+  FSI_CHECK(fs::exists(p), "structure.command: " << scene.structure.command
+                                                 << " not found (relative to the working folder "
+                                                    "or to the case folder "
+                                                 << scene.directory << ")");
+  return fs::absolute(p).string();
+}
+
+/// One coupled run's state and its messages.
+class Session {
+public:
+  Session(const Case& scene, const CoupledRunOptions& o) : scene_(scene), o_(o) {}
+
+  int run() {
+    summary_.case_name = scene_.name;
+    summary_.effects = active_effects(scene_);
+    const std::string structure_exe = structure_executable(scene_, o_.bin_dir);
+    structure_name_ = scene_.structure.command.empty()
+                          ? std::string("fsi-structure")
+                          : fs::path(structure_exe).filename().string();
+    summary_.processes = {"fsi-coupler", "fsi-fluid", structure_name_};
+    summary_path_ = (fs::path(o_.out_dir) / "summary.json").string();
+    summary_.write(summary_path_);
+    try {
+      start(structure_exe);
+      handshake();
+      loop();
+      finish();
+      return 0;
+    } catch (const std::exception& e) {
+      fail(e.what());
+      return 1;
+    }
+  }
+
+private:
+  void start(const std::string& structure_exe) {
+    const std::string ep = hub_.endpoint();
+    std::cout << "[coupler] endpoint " << ep << std::endl;
+    auto args = [&](const std::string& exe) {
+      std::vector<std::string> a{exe,    "couple",  "--case",  o_.case_path,
+                                 "--out", o_.out_dir, "--connect", ep};
+      for (const auto& s : o_.overrides) a.insert(a.end(), {"--set", s});
+      return a;
+    };
+    procs_.spawn("fsi-fluid", args(o_.bin_dir + "/fsi-fluid"));
+    procs_.spawn(structure_name_, args(structure_exe));
+  }
+
+  /// Next frame from `peer` of `type`; a Failed message, a dead process or silence for
+  /// coupling.timeout is an error naming the participant.
+  protocol::Frame expect(const std::string& peer, MessageType type) {
+    const double timeout = scene_.coupling.timeout_s;
+    std::string from, bytes;
+    for (;;) {
+      if (!hub_.receive(from, bytes, timeout, [&] { procs_.check(); }))
+        FSI_FAIL(name_of(peer) << " did not answer for " << timeout
+                               << " s (coupling.timeout) in window " << window_);
+      protocol::Frame f = protocol::decode_frame(bytes.data(), bytes.size(), name_of(from));
+      if (f.header.type == MessageType::Failed)
+        FSI_FAIL(name_of(from) << " failed: " << protocol::decode_reason(f));
+      FSI_CHECK(from == peer, "unexpected " << protocol::to_string(f.header.type) << " from "
+                                            << name_of(from) << " while waiting for "
+                                            << name_of(peer));
+      FSI_CHECK(f.header.type == type, "expected " << protocol::to_string(type) << " from "
+                                                   << name_of(peer) << ", got "
+                                                   << protocol::to_string(f.header.type));
+      return f;
+    }
+  }
+
+  std::string name_of(const std::string& role) const {
+    return role == "fluid" ? "fsi-fluid" : role == "structure" ? structure_name_ : role;
+  }
+
+  void handshake() {
+    const auto f = expect_any_hello();
+    const auto s = expect_any_hello();
+    (void)f;
+    (void)s;
+    FSI_CHECK(fluid_hello_ && structure_hello_, "handshake: both participants must say hello");
+    try {
+      mapping_ = std::make_unique<InterfaceMapping>(*fluid_hello_, *structure_hello_);
+      const long steps = scene_.time.steps();
+      FSI_CHECK(fluid_hello_->steps == steps,
+                "fsi-fluid announces " << fluid_hello_->steps << " steps, the case has " << steps);
+      FSI_CHECK(steps % scene_.coupling.k == 0,
+                "time.end must be a whole number of coupling windows: " << steps
+                    << " fluid steps are not divisible by coupling.k = " << scene_.coupling.k);
+    } catch (const fsi::Error& e) {
+      for (const char* peer : {"fluid", "structure"})
+        hub_.send(peer, protocol::encode_reason(MessageType::Reject, 0, e.what()));
+      throw;
+    }
+    windows_ = scene_.time.steps() / scene_.coupling.k;
+    protocol::Welcome w;
+    w.dt_fluid_s = scene_.time.dt_s;
+    w.k = scene_.coupling.k;
+    w.windows = windows_;
+    hub_.send("fluid", protocol::encode(w));
+    hub_.send("structure", protocol::encode(w));
+    const auto init = protocol::decode_structure_result(expect("structure", MessageType::StructureResult),
+                                                        structure_hello_->node_count());
+    FSI_CHECK(init.window == 0, "the structure's initial state must be window 0, got " << init.window);
+    state_ = init;
+    summary_.counts = {{"interface_particles", double(mapping_->particle_count())},
+                       {"nodes", double(mapping_->node_count())},
+                       {"windows", double(windows_)},
+                       {"k", double(scene_.coupling.k)}};
+    std::cout << "[coupler] handshake: " << mapping_->particle_count()
+              << " structural particles (fluid solver " << fluid_hello_->solver << ") on "
+              << mapping_->node_count() << " nodes (structure solver " << structure_hello_->solver
+              << "); " << windows_ << " windows of k = " << scene_.coupling.k << std::endl;
+  }
+
+  int expect_any_hello() {
+    const double timeout = scene_.coupling.timeout_s;
+    std::string from, bytes;
+    if (!hub_.receive(from, bytes, timeout, [&] { procs_.check(); }))
+      FSI_FAIL("handshake: a participant did not connect within " << timeout
+                                                                 << " s (coupling.timeout)");
+    const protocol::Frame f = protocol::decode_frame(bytes.data(), bytes.size(), name_of(from));
+    if (f.header.type == MessageType::Failed)
+      FSI_FAIL(name_of(from) << " failed: " << protocol::decode_reason(f));
+    if (from == "fluid" && !fluid_hello_) {
+      fluid_hello_ = std::make_unique<protocol::FluidHello>(protocol::decode_fluid_hello(f));
+      return 0;
+    }
+    if (from == "structure" && !structure_hello_) {
+      structure_hello_ =
+          std::make_unique<protocol::StructureHello>(protocol::decode_structure_hello(f));
+      return 1;
+    }
+    FSI_FAIL("handshake: unexpected " << protocol::to_string(f.header.type) << " from \"" << from
+                                      << "\"");
+  }
+
+  void loop() {
+    out_ = std::make_unique<ResultsFile>((fs::path(o_.out_dir) / "coupling.h5").string(), scene_,
+                                         "coupler");
+    const int series = out_->add_probe(
+        "interface", {{"force_fluid_x", "N"}, {"force_fluid_y", "N"}, {"force_structure_x", "N"},
+                      {"force_structure_y", "N"}, {"force_reported_x", "N/m"},
+                      {"force_reported_y", "N/m"}, {"work", "J"}, {"latency", "s"},
+                      {"fluid_compute", "s"}, {"structure_compute", "s"}, {"structure_energy", "J"}});
+    const std::size_t np = mapping_->particle_count(), nn = mapping_->node_count();
+    const double dt_s = scene_.time.dt_s * scene_.coupling.k;
+    const long every_windows = std::max(1L, scene_.time.output_every() / scene_.coupling.k);
+    const auto t_run = Clock::now();
+    auto last_progress = Clock::now() - std::chrono::seconds(10);
+    const bool tty = isatty(STDERR_FILENO);
+    double work = 0.0, exchange = 0.0, fluid_total = 0.0, structure_total = 0.0;
+    for (window_ = 0; window_ < windows_; ++window_) {
+      protocol::FluidAdvance adv;
+      adv.window = static_cast<std::uint64_t>(window_);
+      mapping_->particle_kinematics(state_.displacement, state_.velocity, state_.acceleration,
+                                    adv.displacement, adv.velocity, adv.acceleration);
+      auto t0 = Clock::now();
+      hub_.send("fluid", protocol::encode(adv));
+      const auto fr = protocol::decode_fluid_result(expect("fluid", MessageType::FluidResult), np);
+      const double rt_fluid = since(t0);
+      FSI_CHECK(fr.window == adv.window, "FluidResult for window " << fr.window << ", expected "
+                                                                   << adv.window);
+      const Eigen::VectorXd loads = mapping_->nodal_loads(fr.mean_pressure);
+      const Vec2 f_fluid = mapping_->fluid_force(fr.mean_pressure);
+      Vec2 f_struct = Vec2::Zero();
+      for (std::size_t i = 0; i < nn; ++i) f_struct += Vec2(loads[3 * i], loads[3 * i + 1]);
+      protocol::StructureAdvance sa;
+      sa.window = adv.window;
+      sa.dt_s = dt_s;
+      sa.loads.assign(loads.data(), loads.data() + loads.size());
+      t0 = Clock::now();
+      hub_.send("structure", protocol::encode(sa));
+      auto next = protocol::decode_structure_result(
+          expect("structure", MessageType::StructureResult), nn);
+      const double rt_structure = since(t0);
+      FSI_CHECK(next.window == adv.window + 1, "StructureResult for window " << next.window
+                                                   << ", expected " << adv.window + 1);
+      // Work of the window's interface loads on the structure's displacement increment.
+      for (std::size_t i = 0; i < 3 * nn; ++i)
+        work += loads[static_cast<Eigen::Index>(i)] * (next.displacement[i] - state_.displacement[i]);
+      state_ = std::move(next);
+      const double latency = (rt_fluid - fr.compute_s) + (rt_structure - state_.compute_s);
+      exchange += latency;
+      fluid_total += fr.compute_s;
+      structure_total += state_.compute_s;
+      const double t = static_cast<double>((window_ + 1) * scene_.coupling.k) * scene_.time.dt_s;
+      out_->record(series, t,
+                   {f_fluid.x(), f_fluid.y(), f_struct.x(), f_struct.y(), fr.force_x, fr.force_y,
+                    work, latency, fr.compute_s, state_.compute_s, state_.energy_j});
+      if ((window_ + 1) % every_windows == 0) out_->flush();
+      summary_.steps = (window_ + 1) * scene_.coupling.k;
+      summary_.simulated_time_s = t;
+      if (since(last_progress) >= (tty ? 0.5 : 10.0) || window_ + 1 == windows_) {
+        last_progress = Clock::now();
+        const double frac = double(window_ + 1) / double(windows_);
+        const double el = since(t_run);
+        char line[160];
+        std::snprintf(line, sizeof line,
+                      "[coupler] t = %.4f s of %.4f s (%5.1f%%), %.0f fluid steps/s, ETA %s",
+                      t, scene_.time.end_s, 100.0 * frac, double(summary_.steps) / std::max(el, 1e-9),
+                      hms(el * (1.0 - frac) / std::max(frac, 1e-12)).c_str());
+        std::cerr << (tty ? "\r" : "") << line << (tty ? "" : "\n") << std::flush;
+      }
+    }
+    if (tty) std::cerr << "\n";
+    summary_.module_wall_s = {{"fluid", fluid_total}, {"structure", structure_total},
+                              {"exchange", exchange}};
+    summary_.figures["interface_work_j"] = work;
+    out_->flush();
+  }
+
+  void finish() {
+    for (const char* peer : {"fluid", "structure"})
+      hub_.send(peer, protocol::encode_reason(MessageType::Stop, window_, "run completed"));
+    if (!procs_.wait_all(60.0)) FSI_FAIL("participants did not exit within 60 s after Stop");
+    FSI_CHECK(procs_.all_succeeded(), "a participant failed at the end: "
+                                          << join(procs_.exit_report()));
+    summary_.status = "completed";
+    summary_.wall_time_s = since(wall0_);
+    summary_.write(summary_path_);
+    std::cout << "[coupler] completed " << windows_ << " windows in " << summary_.wall_time_s
+              << " s wall; results in " << o_.out_dir << std::endl;
+  }
+
+  void fail(const std::string& why) {
+    std::cerr << "\n[coupler] error: " << why << std::endl;
+    // Ask politely, then make sure: everyone is gone within about 4 s.
+    for (const char* peer : {"fluid", "structure"}) {
+      try {
+        hub_.send(peer, protocol::encode_reason(MessageType::Stop, window_, "coupler error: " + why));
+      } catch (...) {
+      }
+    }
+    if (!procs_.wait_all(2.0)) procs_.terminate_all(2.0);
+    try {
+      if (out_) out_->flush();
+    } catch (...) {
+    }
+    summary_.status = "failed";
+    summary_.error = why + " [at t = " + std::to_string(summary_.simulated_time_s) +
+                     " s, window " + std::to_string(window_) + "; " + join(procs_.exit_report()) +
+                     "]";
+    summary_.wall_time_s = since(wall0_);
+    summary_.write(summary_path_);
+  }
+
+  static std::string join(const std::vector<std::string>& v) {
+    std::string s;
+    for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + v[i];
+    return s;
+  }
+
+  const Case& scene_;
+  const CoupledRunOptions& o_;
+  Clock::time_point wall0_ = Clock::now();
+  transport::Hub hub_;
+  ProcessGroup procs_;
+  RunSummary summary_;
+  std::string summary_path_, structure_name_;
+  std::unique_ptr<protocol::FluidHello> fluid_hello_;
+  std::unique_ptr<protocol::StructureHello> structure_hello_;
+  std::unique_ptr<InterfaceMapping> mapping_;
+  std::unique_ptr<ResultsFile> out_;
+  protocol::StructureResult state_;
+  long windows_ = 0, window_ = 0;
+};
+
+}  // namespace
+
+int run_weak_coupling(const Case& scene, const CoupledRunOptions& options) {
+  return Session(scene, options).run();
+}
+
+}  // namespace fsi::coupling

@@ -40,8 +40,15 @@ MpsSolver::MpsSolver(const Case& c, const SolverOptions& opt) : opt_(opt) {
   grad_ = GradientModel(gradient_from_name(fp_.pressure_gradient), w_grad, lattice_constants(w_grad, l0_).n0);
   sp_ = SurfaceParams{fp_.surface_beta, opt_.surface_beta_low, fp_.surface_asymmetry};
   cp_ = CollisionParams{fp_.collision_coefficient, fp_.collision_distance * l0_};
-  ppe_ = PressurePoisson(lap_, PpeParams{opt_.ppe_air_deficit, fp_.ppe_tolerance, fp_.ppe_max_iterations,
-                                         preconditioner_from_name(fp_.ppe_preconditioner)});
+  PpeParams pp;
+  pp.dummy_hydrostatic = opt_.ppe_dummy_hydrostatic;
+  pp.density = rho_;
+  pp.gravity = g_;
+  pp.air_deficit = opt_.ppe_air_deficit;
+  pp.tolerance = fp_.ppe_tolerance;
+  pp.max_iterations = fp_.ppe_max_iterations;
+  pp.preconditioner = preconditioner_from_name(fp_.ppe_preconditioner);
+  ppe_ = PressurePoisson(lap_, pp);
   motion_ = TankMotion(c.motion);
 
   P_ = generate_particles(c, &gen_);

@@ -49,6 +49,7 @@ struct SolverOptions {
   double surface_beta_low = 0.8;   ///< n < beta_low n0 -> surface regardless of asymmetry
   double domain_margin_l0 = 2.0;   ///< guard: boundary-particle bounding box enlarged by this [l0]
   bool gradient_uses_dummies = true;  ///< dummies (parent pressure) enter the pressure gradient
+  bool ppe_dummy_hydrostatic = false; ///< PpeParams::dummy_hydrostatic (pressure_poisson.hpp)
   bool ppe_air_deficit = false;    ///< PpeParams::air_deficit (pressure_poisson.hpp)
   bool clamp_negative_pressure = false;  ///< p := max(p, 0) after the solve
   bool record_probes = true;       ///< append a probe sample after every step

@@ -17,12 +17,13 @@ namespace protocol = fsi::protocol;
 
 int run_participant(const std::string& case_path, const std::string& out_dir,
                     const std::string& endpoint, const std::vector<std::string>& overrides) {
-  const Case scene = read_case(case_path, overrides);
-  SolverOptions opt;
-  opt.record_probes = false;
-  MpsSolver solver(scene, opt);
-  transport::Link link(endpoint, "fluid");
+  transport::Link link(endpoint, "fluid");  // first, so that even a bad case is reported
+  std::uint64_t window = 0;
   try {
+    const Case scene = read_case(case_path, overrides);
+    SolverOptions opt;
+    opt.record_probes = false;
+    MpsSolver solver(scene, opt);
     const Particles& P = solver.particles();
     std::vector<int> ids;  // the structural particles, in the order announced
     protocol::FluidHello hello;
@@ -49,6 +50,10 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
     const protocol::Frame first = receive();
     if (first.header.type == protocol::MessageType::Reject)
       FSI_FAIL("the coupler refused the handshake: " << protocol::decode_reason(first));
+    if (first.header.type == protocol::MessageType::Stop) {
+      spdlog::info("stop before the run: {}", protocol::decode_reason(first));
+      return 0;
+    }
     const protocol::Welcome welcome = protocol::decode_welcome(first);
     const long every = scene.time.output_every();
 
@@ -59,6 +64,7 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
     std::vector<Vec2> d(n), v(n), a(n);
     std::vector<double> sum_p(n);
     for (std::uint64_t w = 0;; ++w) {
+      window = w;
       const protocol::Frame f = receive();
       if (f.header.type == protocol::MessageType::Stop) {
         spdlog::info("stop: {}", protocol::decode_reason(f));
@@ -104,7 +110,7 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
     return 0;
   } catch (const std::exception& e) {
     try {
-      link.send(protocol::encode_reason(protocol::MessageType::Failed, 0, e.what()));
+      link.send(protocol::encode_reason(protocol::MessageType::Failed, window, e.what()));
     } catch (...) {
     }
     throw;

@@ -162,10 +162,13 @@ Particles generate_particles(const Case& c, GenerationReport* report) {
     const Vec2 size = fb.max - fb.min;
     FSI_CHECK(size.x() > 0 && size.y() > 0, "fluid_block must have max > min");
     const int nx = static_cast<int>(std::lround(size.x() / l0));
-    const int ny = static_cast<int>(std::lround(size.y() / l0));
+    const double xmid = 0.5 * (fb.min.x() + fb.max.x());
+    const double top_max = fb.max.y() + std::abs(fb.surface_slope) * 0.5 * size.x();
+    const int ny = static_cast<int>(std::lround((top_max - fb.min.y()) / l0));
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i) {
         const Vec2 x = fb.min + Vec2((i + 0.5) * l0, (j + 0.5) * l0);
+        if (x.y() > fb.max.y() + fb.surface_slope * (x.x() - xmid)) continue;  // tilted top
         if (accepted.near(x, 0.5 * l0)) continue;
         P.add(Kind::Fluid, x);
       }

@@ -4,6 +4,7 @@
 // Conventions (so that particle counts equal area / l0^2 and lattices line up):
 // - A fluid block [min, max] is filled with particles at min + (i + 1/2, j + 1/2) l0; each
 //   particle stands for an l0 x l0 cell, so the free surface of a still block is at max.y.
+//   With surface_slope s, particles above y = max.y + s (x - x_mid) are left out (free decay).
 // - A wall polyline (or a beam, as a straight wall) is the physical wall surface. Each segment of
 //   length L gets m = round(L / l0) particles per layer at arc length (i + 1/2) L / m, offset by
 //   (k + 1/2) l0 along the outward normal (away from the fluid): k = 0 is the wall layer, k >= 1

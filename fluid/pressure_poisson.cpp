@@ -77,14 +77,18 @@ void PressurePoisson::assemble(const Particles& P, const std::vector<Vec2>& x, c
     inner[pos] = r;
     val[pos] = 0.0;
     ++pos;
-    double all = 0.0;  // sum of a_ij over every neighbour, dummies included
+    double all = 0.0;    // sum of a_ij over every neighbour, dummies included
+    double extra = 0.0;  // dummy terms a_id (p_d - p_i) with p_d - p_i = rho g.(x_d - x_i)
     for (int k = nl.begin(i); k < nl.end(i); ++k) {
       const int j = nl.at(k);
       const double r2 = (x[j] - x[i]).squaredNorm();
       if (r2 >= re2) continue;
       const double a = lap_.coefficient(std::sqrt(r2));
       all += a;
-      if (!P.in_ppe(j)) continue;
+      if (!P.in_ppe(j)) {
+        if (prm_.dummy_hydrostatic) extra += a * prm_.density * prm_.gravity.dot(x[j] - x[i]);
+        continue;
+      }
       diag += a;
       if (row_of_[j] >= 0) {
         inner[pos] = row_of_[j];
@@ -107,7 +111,7 @@ void PressurePoisson::assemble(const Particles& P, const std::vector<Vec2>& x, c
       inner[b + 1] = ci;
       val[b + 1] = cv;
     }
-    b_[r] = -source[i];
+    b_[r] = extra - source[i];
   }
 
   // Groups of unknowns without free-surface contact: flood fill from touching rows.

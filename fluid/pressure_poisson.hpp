@@ -8,7 +8,15 @@
 // With the Laplacian model a_ij = 2d/(lambda n0) w_ij (laplacian_model.hpp) the row of unknown i,
 // multiplied by -1, is
 //   (sum_{j in fluid+wall} a_ij) p_i - sum_{j unknown} a_ij p_j = -b_i
-// Air deficit (default on): a particle near the free surface misses part of its ideal
+// Dummy neighbours (default on): left out of a row, the dummies behind a wall act like p_d = p_i,
+// a no-flux condition that makes the wall and near-wall pressures too low by O(rho g re) (a wall
+// row then averages only the pressures above it). They enter instead with the hydrostatic
+// extrapolation p_d = p_i + rho g.(x_d - x_i) (the Neumann condition dp/dn = rho g.n of a wall at
+// rest; cf. the extrapolated wall pressure of Adami, Hu & Adams 2012, J. Comput. Phys. 231, in
+// SPH): a constant moved to the right-hand side, so the matrix is unchanged and stays symmetric.
+// (Default off in MpsSolver: with the divergence source the wall impulse already carries
+// dp/dn = rho g.n, and adding the dummy term double-counts it in the first step.)
+// Air deficit (default off): a particle near the free surface misses part of its ideal
 // neighbourhood; left out, those neighbours act like p_j = p_i (a no-flux condition one row
 // below the surface), which underestimates the pressure in the top rows by ~ rho g re. Treating
 // the missing part as air at p = 0 adds coef * max(0, n0_lap - sum_j w_ij) (j over all kinds,
@@ -38,6 +46,11 @@ Preconditioner preconditioner_from_name(const std::string& s);
 const char* to_string(Preconditioner p);
 
 struct PpeParams {
+  /// Dummy neighbours enter every row with the hydrostatic extrapolation p_d = p_i + rho g.(x_d - x_i)
+  /// (see header); needs density and gravity.
+  bool dummy_hydrostatic = true;
+  double density = 1000.0;       ///< [kg/m^3]
+  Eigen::Vector2d gravity{0.0, -9.81};  ///< [m/s^2]
   /// Treat the empty part of a particle's Laplacian neighbourhood as air at p = 0 (see header).
   bool air_deficit = true;
   double tolerance = 1e-8;

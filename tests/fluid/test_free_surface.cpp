@@ -36,7 +36,7 @@ TEST(FreeSurface, StillBlock) {
           EXPECT_NEAR(n[i] / n0, 1.0, 1e-12);  // full support
         }
       }
-      if (P.kind[i] == Kind::Wall && P.x[i].y() > 0.1 + 2.5 * l0) {
+      if (P.kind[i] == Kind::Wall && P.length[i] > 0 && P.x[i].y() > 0.1 + 2.5 * l0) {  // not corners
         EXPECT_TRUE(s[i]) << "dry wall " << i;
       }
       if (P.kind[i] == Kind::Wall && P.x[i].y() < 0 && P.x[i].x() > 0 && P.x[i].x() < 0.2) {

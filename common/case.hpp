@@ -59,6 +59,9 @@ struct FluidParams {
 struct FluidBlock {
   Vec2 min{0, 0};  ///< lower-left corner [m]
   Vec2 max{0, 0};  ///< upper-right corner [m]
+  /// Slope dy/dx [-] of the block's top surface about its mid-width: the top is
+  /// y = max.y + surface_slope (x - x_mid); 0 = a flat top (free-decay tests start tilted).
+  double surface_slope = 0.0;
 };
 
 /// [[wall]]: a rigid wall polyline (tank outline, baffle, gate seat). Fluid is on the side
@@ -114,12 +117,16 @@ struct JointSpec {
 /// wetted-side normal, pushing away from the fluid side. Line load q = p * width [N/m].
 struct LoadSpec {
   std::string beam;
-  std::string distribution = "uniform"; ///< "uniform" | "triangular" (p at `heavy_end`, 0 at the other)
+  std::string distribution = "uniform"; ///< "uniform" | "triangular" (p at `heavy_end`, 0 at the
+                                        ///< other) | "hydrostatic" (rho g max(0, level - y))
   std::string heavy_end = "start";      ///< for triangular: "start" | "end"
-  double pressure_pa = 0.0;             ///< peak pressure [Pa]
+  double pressure_pa = 0.0;             ///< peak pressure [Pa] (uniform, triangular)
   std::string time = "constant";        ///< "constant" | "step" | "harmonic"
   double t0_s = 0.0;                    ///< step onset [s]
   double frequency_hz = 0.0;            ///< harmonic: p(t) = p sin(2 pi f t)
+  double level_m = 0.0;                 ///< hydrostatic: free-surface height y [m], tank frame
+  double density_kg_m3 = 998.0;         ///< hydrostatic: liquid density [kg/m^3]
+  double gravity_m_s2 = 9.81;           ///< hydrostatic: |g| [m/s^2] (from the scene's gravity)
   double factor(double t) const;        ///< time function value at t
 };
 

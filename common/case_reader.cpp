@@ -467,6 +467,7 @@ Case build_case(const toml::table& root, Context& ctx, const std::string& direct
     FluidBlock b;
     b.min = s.vec2("min", std::nullopt, "[m]");
     b.max = s.vec2("max", std::nullopt, "[m]");
+    b.surface_slope = s.number("surface_slope", 0.0, between(-1.0, 1.0), "[-]");
     FSI_CHECK(b.max.x() > b.min.x() && b.max.y() > b.min.y(),
               s.full("max") << " must lie above and right of " << s.full("min") << " ("
                             << ctx.where(s.full("max"), s.raw("max")) << ")");
@@ -562,9 +563,15 @@ Case build_case(const toml::table& root, Context& ctx, const std::string& direct
     LoadSpec l;
     l.beam = s.string("beam", std::nullopt);
     check_beam(s, "beam", l.beam);
-    l.distribution = s.choice("distribution", "uniform", {"uniform", "triangular"});
-    l.heavy_end = s.choice("heavy_end", "start", {"start", "end"});
-    l.pressure_pa = s.number("pressure", std::nullopt, any(), "[Pa]");
+    l.distribution = s.choice("distribution", "uniform", {"uniform", "triangular", "hydrostatic"});
+    if (l.distribution == "hydrostatic") {
+      l.level_m = s.number("level", std::nullopt, any(), "[m]");
+      l.density_kg_m3 = s.number("density", 998.0, positive(), "[kg/m^3]");
+      l.gravity_m_s2 = c.gravity.norm();
+    } else {
+      l.heavy_end = s.choice("heavy_end", "start", {"start", "end"});
+      l.pressure_pa = s.number("pressure", std::nullopt, any(), "[Pa]");
+    }
     l.time = s.choice("time", "constant", {"constant", "step", "harmonic"});
     l.t0_s = s.number("t0", 0.0, non_negative(), "[s]");
     l.frequency_hz = s.number("frequency", l.time == "harmonic" ? std::nullopt : std::optional(0.0),
@@ -687,6 +694,10 @@ beam = "a"
 pressure = 1.0
 time = "harmonic"
 frequency = 1.0
+[[load]]
+beam = "b"
+distribution = "hydrostatic"
+level = 0.5
 [[probe]]
 kind = "pressure"
 position = [0.5, 0.0]

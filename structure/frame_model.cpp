@@ -1,5 +1,7 @@
 #include "structure/frame_model.hpp"
 
+#include <functional>
+
 #include "common/error.hpp"
 
 #include <algorithm>
@@ -231,25 +233,81 @@ Eigen::VectorXd FrameModel::reduce_loads(const Eigen::VectorXd& nodal) const {
   return out;
 }
 
+namespace {
+
+/// Consistent nodal loads (global) of a force per length w(xi) [N/m] on the element a -> b,
+/// w smooth on [0, split] and on [split, 1]: 5-point Gauss-Legendre on each piece, exact for the
+/// product of the cubic shape functions with a load up to degree 6 on each piece.
+Vec6 consistent_load_quadrature(const Vec2& a, const Vec2& b,
+                                const std::function<Vec2(double)>& w, double split) {
+  static const double gx[5] = {-0.9061798459386640, -0.5384693101056831, 0.0,
+                               0.5384693101056831, 0.9061798459386640};
+  static const double gw[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889,
+                               0.4786286704993665, 0.2369268850561891};
+  const Vec2 d = b - a;
+  const double L = d.norm();
+  const Vec2 t = d / L, m(-t.y(), t.x());
+  Vec6 local = Vec6::Zero();  // (u_a, v_a, theta_a, u_b, v_b, theta_b)
+  for (const auto [lo, hi] : {std::pair{0.0, split}, std::pair{split, 1.0}}) {
+    if (hi <= lo) continue;
+    for (int k = 0; k < 5; ++k) {
+      const double xi = 0.5 * (lo + hi) + 0.5 * (hi - lo) * gx[k];
+      const double wt = 0.5 * (hi - lo) * gw[k] * L;
+      const Vec2 f = w(xi);
+      const double ft = f.dot(t), fn = f.dot(m);
+      local(0) += wt * (1 - xi) * ft;
+      local(3) += wt * xi * ft;
+      local(1) += wt * (1 - 3 * xi * xi + 2 * xi * xi * xi) * fn;
+      local(2) += wt * L * (xi - 2 * xi * xi + xi * xi * xi) * fn;
+      local(4) += wt * (3 * xi * xi - 2 * xi * xi * xi) * fn;
+      local(5) += wt * L * (-xi * xi + xi * xi * xi) * fn;
+    }
+  }
+  return rotation(t.x(), t.y()).transpose() * local;
+}
+
+}  // namespace
+
 Eigen::VectorXd FrameModel::pressure_loads(const std::vector<LoadSpec>& loads, double t) const {
   Eigen::VectorXd f = Eigen::VectorXd::Zero(nodal_size());
   for (const auto& load : loads) {
     const int bi = beam_index(load.beam);
     const BeamSpec& b = beams_[bi];
     const bool uniform = load.distribution == "uniform";
-    FSI_CHECK(uniform || load.distribution == "triangular",
-              "load on \"" << load.beam << "\": distribution must be \"uniform\" or "
-                           << "\"triangular\", got \"" << load.distribution << "\"");
+    const bool hydrostatic = load.distribution == "hydrostatic";
+    FSI_CHECK(uniform || hydrostatic || load.distribution == "triangular",
+              "load on \"" << load.beam << "\": distribution must be \"uniform\", "
+                           << "\"triangular\" or \"hydrostatic\", got \"" << load.distribution
+                           << "\"");
     FSI_CHECK(load.heavy_end == "start" || load.heavy_end == "end",
               "load on \"" << load.beam << "\": heavy_end must be \"start\" or \"end\", got \""
                            << load.heavy_end << "\"");
-    const double q = load.pressure_pa * b.width_m * load.factor(t);
     const Vec2 n = b.outward_normal();
+    const auto& bn = mesh_.beam_nodes[bi];
+    if (hydrostatic) {
+      // p(y) = rho |g| max(0, level - y) in the tank frame; the element crossing the level is
+      // integrated piecewise so the kink at the free surface is exact.
+      const double k = load.density_kg_m3 * load.gravity_m_s2 * b.width_m * load.factor(t);
+      for (int e = 0; e < b.elements; ++e) {
+        const Vec2 a = mesh_.nodes[bn[e]], c = mesh_.nodes[bn[e + 1]];
+        const double ya = a.y(), yc = c.y();
+        double split = 0.0;
+        if ((ya - load.level_m) * (yc - load.level_m) < 0) split = (load.level_m - ya) / (yc - ya);
+        auto w = [&](double xi) {
+          const double y = ya + xi * (yc - ya);
+          return Vec2(k * std::max(0.0, load.level_m - y) * n);
+        };
+        const Vec6 fe = consistent_load_quadrature(a, c, w, split);
+        f.segment<3>(3 * bn[e]) += fe.head<3>();
+        f.segment<3>(3 * bn[e + 1]) += fe.tail<3>();
+      }
+      continue;
+    }
+    const double q = load.pressure_pa * b.width_m * load.factor(t);
     auto shape = [&](double s) {
       if (uniform) return 1.0;
       return load.heavy_end == "start" ? 1.0 - s : s;
     };
-    const auto& bn = mesh_.beam_nodes[bi];
     for (int e = 0; e < b.elements; ++e) {
       const double s0 = static_cast<double>(e) / b.elements;
       const double s1 = static_cast<double>(e + 1) / b.elements;

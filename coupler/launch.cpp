@@ -71,7 +71,9 @@ std::string join(const std::vector<std::string>& v, const char* sep) {
 int launch(const LaunchOptions& o) {
   const Case scene = read_case(o.case_path, o.overrides);
   const auto effects = active_effects(scene);
-  const auto processes = needed_processes(scene);
+  auto processes = needed_processes(scene);
+  if (scene.coupled() && !scene.structure.command.empty())
+    processes.back() = fs::path(scene.structure.command).filename().string();
   FSI_CHECK(!processes.empty(), o.case_path << ": the scene declares neither fluid "
                                                "([[fluid_block]]) nor elastic beams ([[beam]]); "
                                                "there is nothing to simulate");

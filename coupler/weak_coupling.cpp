@@ -116,12 +116,10 @@ private:
   }
 
   void handshake() {
-    const auto f = expect_any_hello();
-    const auto s = expect_any_hello();
-    (void)f;
-    (void)s;
-    FSI_CHECK(fluid_hello_ && structure_hello_, "handshake: both participants must say hello");
     try {
+      expect_any_hello();
+      expect_any_hello();
+      FSI_CHECK(fluid_hello_ && structure_hello_, "handshake: both participants must say hello");
       mapping_ = std::make_unique<InterfaceMapping>(*fluid_hello_, *structure_hello_);
       const long steps = scene_.time.steps();
       FSI_CHECK(fluid_hello_->steps == steps,
@@ -130,8 +128,13 @@ private:
                 "time.end must be a whole number of coupling windows: " << steps
                     << " fluid steps are not divisible by coupling.k = " << scene_.coupling.k);
     } catch (const fsi::Error& e) {
-      for (const char* peer : {"fluid", "structure"})
-        hub_.send(peer, protocol::encode_reason(MessageType::Reject, 0, e.what()));
+      for (const char* peer : {"fluid", "structure"}) {
+        try {
+          hub_.send(peer, protocol::encode_reason(MessageType::Reject, 0, e.what()));
+        } catch (...) {  // a participant that never connected
+        }
+      }
+      rejected_ = true;
       throw;
     }
     windows_ = scene_.time.steps() / scene_.coupling.k;
@@ -155,7 +158,7 @@ private:
               << "); " << windows_ << " windows of k = " << scene_.coupling.k << std::endl;
   }
 
-  int expect_any_hello() {
+  void expect_any_hello() {
     const double timeout = scene_.coupling.timeout_s;
     std::string from, bytes;
     if (!hub_.receive(from, bytes, timeout, [&] { procs_.check(); }))
@@ -166,12 +169,12 @@ private:
       FSI_FAIL(name_of(from) << " failed: " << protocol::decode_reason(f));
     if (from == "fluid" && !fluid_hello_) {
       fluid_hello_ = std::make_unique<protocol::FluidHello>(protocol::decode_fluid_hello(f));
-      return 0;
+      return;
     }
     if (from == "structure" && !structure_hello_) {
       structure_hello_ =
           std::make_unique<protocol::StructureHello>(protocol::decode_structure_hello(f));
-      return 1;
+      return;
     }
     FSI_FAIL("handshake: unexpected " << protocol::to_string(f.header.type) << " from \"" << from
                                       << "\"");
@@ -269,6 +272,7 @@ private:
     std::cerr << "\n[coupler] error: " << why << std::endl;
     // Ask politely, then make sure: everyone is gone within about 4 s.
     for (const char* peer : {"fluid", "structure"}) {
+      if (rejected_) break;  // a Reject already told them
       try {
         hub_.send(peer, protocol::encode_reason(MessageType::Stop, window_, "coupler error: " + why));
       } catch (...) {
@@ -306,6 +310,7 @@ private:
   std::unique_ptr<ResultsFile> out_;
   protocol::StructureResult state_;
   long windows_ = 0, window_ = 0;
+  bool rejected_ = false;
 };
 
 }  // namespace

@@ -17,11 +17,12 @@ namespace protocol = fsi::protocol;
 
 int run_participant(const std::string& case_path, const std::string& out_dir,
                     const std::string& endpoint, const std::vector<std::string>& overrides) {
-  const Case scene = read_case(case_path, overrides);
-  const FrameModel model(scene.beams, scene.joints);
-  auto solver = make_structure_solver(scene.structure.solver, model, scene.structure);
-  transport::Link link(endpoint, "structure");
+  transport::Link link(endpoint, "structure");  // first, so that even a bad case is reported
+  std::uint64_t window = 0;
   try {
+    const Case scene = read_case(case_path, overrides);
+    const FrameModel model(scene.beams, scene.joints);
+    auto solver = make_structure_solver(scene.structure.solver, model, scene.structure);
     protocol::StructureHello hello;
     hello.solver = solver->name();
     const auto& mesh = model.mesh();
@@ -40,6 +41,10 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
     const protocol::Frame first = receive();
     if (first.header.type == protocol::MessageType::Reject)
       FSI_FAIL("the coupler refused the handshake: " << protocol::decode_reason(first));
+    if (first.header.type == protocol::MessageType::Stop) {
+      spdlog::info("stop before the run: {}", protocol::decode_reason(first));
+      return 0;
+    }
     const protocol::Welcome welcome = protocol::decode_welcome(first);
     const double dt_s = welcome.dt_fluid_s * static_cast<double>(welcome.k);
     const long every = scene.time.output_every();
@@ -65,6 +70,7 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
     reply(0, 0.0);  // the initial state, for the first window's kinematics
 
     for (std::uint64_t w = 0;; ++w) {
+      window = w;
       const protocol::Frame f = receive();
       if (f.header.type == protocol::MessageType::Stop) {
         spdlog::info("stop: {}", protocol::decode_reason(f));
@@ -94,7 +100,7 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
     return 0;
   } catch (const std::exception& e) {
     try {
-      link.send(protocol::encode_reason(protocol::MessageType::Failed, 0, e.what()));
+      link.send(protocol::encode_reason(protocol::MessageType::Failed, window, e.what()));
     } catch (...) {
     }
     throw;

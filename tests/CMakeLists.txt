@@ -1,5 +1,5 @@
 include(GoogleTest)
-foreach(dir common structure fluid coupler cli)
+foreach(dir common structure fluid coupler cli participants)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -1,0 +1,268 @@
+#!/usr/bin/python3
+"""Coupled-run checks with the FAKE fluid (fake_fluid.py) against the real fsi-coupler.
+
+    check_coupled.py --bin BUILD/bin [--work DIR] CHECK...
+
+CHECK is one or more of
+  static         fsi-structure, damped lateral wall under the fake hydrostatic load: the S1
+                 midspan deflection at the end is the analytic static value (within 0.2 %)
+  python-vs-cpp  python_structure.py and fsi-structure on the same scene (undamped, and a
+                 four-beam scene with k = 5, Rayleigh damping, clamped/free ends, width 0.5):
+                 the midspan responses (final and time-mean) agree within 1e-6 relative
+  mismatch       FAKE_FLUID_OFFSET = 0.05 m: the coupler refuses the handshake (exit 1, "interface
+                 mismatch" in summary.json) and both participants exit non-zero
+
+fsi-coupler starts `<its own folder>/fsi-fluid` as the fluid, so this script makes a private
+bin folder in --work with copies of fsi-coupler and fsi-structure and fsi-fluid -> fake_fluid.py
+(a symlink to the coupler would not do: it finds its folder through /proc/self/exe).
+Every run has a 120 s timeout. Needs /usr/bin/python3 with python3-zmq, -numpy, -h5py.
+"""
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+PY_STRUCTURE = HERE / "python_structure.py"
+
+WALL = """
+name = "fake-wall"
+description = "Lateral wall under the FAKE fluid's hydrostatic pressure"
+[time]
+end = {end}
+dt = 1e-4
+[[fluid_block]]
+min = [-0.45, 0.0]
+max = [0.45, 0.356]
+[[beam]]
+name = "left"
+start = [-0.45, 0.0]
+end = [-0.45, 0.508]
+thickness = 0.004
+youngs_modulus = 40e9
+density = 1800.0
+elements = 126
+support_start = "pinned"
+support_end = "pinned"
+fluid_side = "right"
+[structure]
+rayleigh_alpha1 = {alpha1}
+{command}
+[coupling]
+k = 1
+[[probe]]
+name = "left"
+kind = "displacement"
+beam = "left"
+"""
+
+MULTI = """
+name = "fake-multi"
+[time]
+end = 0.05
+dt = 1e-4
+[fluid]
+l0 = 0.005
+density = 1000.0
+[[fluid_block]]
+min = [-0.45, 0.0]
+max = [0.45, 0.3]
+[[beam]]
+name = "left"
+start = [-0.45, 0.0]
+end = [-0.45, 0.508]
+thickness = 0.004
+youngs_modulus = 40e9
+density = 1800.0
+elements = 40
+fluid_side = "right"
+[[beam]]
+name = "bottom"
+start = [-0.44, 0.0]
+end = [0.44, 0.0]
+thickness = 0.02
+width = 0.5
+youngs_modulus = 70e9
+density = 2700.0
+elements = 30
+support_start = "clamped"
+support_end = "pinned"
+[[beam]]
+name = "chamfer"
+start = [0.45, 0.1]
+end = [0.3, 0.4]
+thickness = 0.006
+youngs_modulus = 40e9
+density = 1800.0
+elements = 25
+support_start = "clamped"
+support_end = "clamped"
+fluid_side = "right"
+[[beam]]
+name = "baffle"
+start = [0.0, 0.01]
+end = [0.0, 0.25]
+thickness = 0.005
+youngs_modulus = 40e9
+density = 1800.0
+elements = 20
+support_start = "clamped"
+support_end = "free"
+[structure]
+rayleigh_alpha1 = 5.0
+rayleigh_alpha2 = 2e-5
+{command}
+[coupling]
+k = 5
+""" + "".join(f'[[probe]]\nname = "{b}"\nkind = "displacement"\nbeam = "{b}"\n'
+              for b in ("left", "bottom", "chamfer", "baffle"))
+
+
+def static_midspan_deflection():
+    """Pinned-pinned wall L = 0.508 m, EI = 40e9 * 0.004^3 / 12, hydrostatic load
+    998 * 9.81 * (0.356 - y) over 0 <= y <= 0.356: w(L/2) = integral of the point-load
+    deflection G(L/2, y) q(y) dy (exact Gauss quadrature on the polynomial pieces)."""
+    L, a, ei, rg = 0.508, 0.356, 40e9 * 0.004**3 / 12, 998.0 * 9.81
+    x = L / 2
+
+    def g(xi):
+        b = L - xi
+        return np.where(x <= xi, b * x * (L * L - b * b - x * x),
+                        xi * (L - x) * (L * L - xi * xi - (L - x)**2)) / (6 * L * ei)
+
+    t, w = np.polynomial.legendre.leggauss(10)
+    total = 0.0
+    for lo, hi in ((0.0, min(x, a)), (min(x, a), a)):
+        xi = 0.5 * (hi - lo) * t + 0.5 * (hi + lo)
+        total += 0.5 * (hi - lo) * np.sum(w * g(xi) * rg * (a - xi))
+    return total
+
+
+class Runner:
+    def __init__(self, bin_dir: Path, work: Path):
+        self.work = work
+        self.bin = work / "bin"
+        self.bin.mkdir(parents=True, exist_ok=True)
+        for exe in ("fsi-coupler", "fsi-structure"):
+            shutil.copy2(bin_dir / exe, self.bin / exe)
+        fluid = self.bin / "fsi-fluid"
+        if fluid.is_symlink() or fluid.exists():
+            fluid.unlink()
+        fluid.symlink_to(HERE / "fake_fluid.py")
+
+    def run(self, name, text, python=False, env=None):
+        case = self.work / name
+        case.mkdir(parents=True, exist_ok=True)
+        command = f'command = "{PY_STRUCTURE}"' if python else ""
+        (case / "case.toml").write_text(text.replace("{command}", command))
+        out = self.work / f"out-{name}"
+        shutil.rmtree(out, ignore_errors=True)
+        p = subprocess.run([str(self.bin / "fsi-coupler"), "launch", str(case / "case.toml"),
+                            "--out", str(out)], env={**os.environ, **(env or {})},
+                           capture_output=True, text=True, timeout=120)
+        summary = json.loads((out / "summary.json").read_text())
+        return p, out, summary
+
+
+def probes_cpp(out, names):
+    with h5py.File(out / "structure.h5") as f:
+        r = {}
+        for n in names:
+            t, d = f[f"/probes/{n}/time"][:], f[f"/probes/{n}/displacement"][:]
+            d = d[t > 0]  # windows 1..N, like python_structure.json
+            r[n] = (float(d[-1]), float(d.mean()))
+        return r
+
+
+def probes_py(out):
+    beams = json.loads((out / "python_structure.json").read_text())["beams"]
+    return {n: (b["midspan_outward_m"], b["midspan_outward_mean_m"]) for n, b in beams.items()}
+
+
+def expect(ok, text, failures):
+    print(("ok    " if ok else "FAIL  ") + text)
+    if not ok:
+        failures.append(text)
+
+
+def completed(p, summary, failures, what):
+    expect(p.returncode == 0 and summary.get("status") == "completed",
+           f"{what}: run completed (exit {p.returncode}, status {summary.get('status')}, "
+           f"error {summary.get('error', '')!r})", failures)
+    if p.returncode != 0:
+        print(p.stderr[-2000:])
+
+
+def check_static(r, failures):
+    exact = static_midspan_deflection()
+    text = WALL.format(end=0.1, alpha1=300.0, command="{command}")
+    p, out, s = r.run("static", text)
+    completed(p, s, failures, "static")
+    if p.returncode == 0:
+        final = probes_cpp(out, ["left"])["left"][0]
+        expect(abs(final / exact - 1) < 2e-3, f"static: midspan {final * 1e3:.5f} mm, analytic "
+               f"{exact * 1e3:.5f} mm (rel {abs(final / exact - 1):.1e} < 2e-3)", failures)
+
+
+def check_python_vs_cpp(r, failures):
+    for name, text in (("wall", WALL.format(end=0.05, alpha1=0.0, command="{command}")),
+                       ("multi", MULTI)):
+        pc, oc, sc = r.run(f"{name}-cpp", text)
+        pp, op, sp = r.run(f"{name}-py", text, python=True)
+        completed(pc, sc, failures, f"{name} fsi-structure")
+        completed(pp, sp, failures, f"{name} python_structure.py")
+        if pc.returncode or pp.returncode:
+            continue
+        py = probes_py(op)
+        cpp = probes_cpp(oc, list(py))
+        for b in py:
+            for i, q in enumerate(("final", "mean")):
+                rel = abs(py[b][i] / cpp[b][i] - 1)
+                expect(rel < 1e-6, f"{name} {b} {q}: python {py[b][i]:.9e} m, C++ "
+                       f"{cpp[b][i]:.9e} m (rel {rel:.1e} < 1e-6)", failures)
+
+
+def check_mismatch(r, failures):
+    for python in (False, True):
+        who = "python_structure.py" if python else "fsi-structure"
+        p, out, s = r.run(f"mismatch-{'py' if python else 'cpp'}",
+                          WALL.format(end=0.01, alpha1=0.0, command="{command}"), python=python,
+                          env={"FAKE_FLUID_OFFSET": "0.05"})
+        err = s.get("error", "")
+        expect(p.returncode == 1 and s.get("status") == "failed" and "interface mismatch" in err,
+               f"mismatch ({who}): refused (exit {p.returncode}, error {err[:70]!r}...)",
+               failures)
+        expect("fsi-fluid: exit 0" not in err and f"{who}: exit 0" not in err
+               and "running" not in err, f"mismatch ({who}): both participants exited non-zero "
+               f"({err[err.find('fsi-fluid:'):].rstrip(']')})", failures)
+
+
+CHECKS = {"static": check_static, "python-vs-cpp": check_python_vs_cpp,
+          "mismatch": check_mismatch}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[1])
+    ap.add_argument("--bin", required=True, type=Path, help="folder of fsi-coupler, fsi-structure")
+    ap.add_argument("--work", type=Path, help="scratch folder (default: a new temporary one)")
+    ap.add_argument("checks", nargs="+", choices=sorted(CHECKS))
+    a = ap.parse_args()
+    work = a.work or Path(tempfile.mkdtemp(prefix="fsi-fake-"))
+    r = Runner(a.bin.resolve(), work.resolve())
+    failures = []
+    for c in a.checks:
+        CHECKS[c](r, failures)
+    print(f"{len(failures)} failure(s); runs in {work}")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

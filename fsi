@@ -48,12 +48,12 @@ ensure_packages() {
 build() {
   local dir="$1"; shift
   if [[ ! -f "$dir/build.ninja" ]]; then
-    cmake -S "$ROOT" -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release "$@" >"$dir.configure.log" 2>&1 \
-      || { cat "$dir.configure.log" >&2; die "CMake configure failed (log: $dir.configure.log)"; }
+    cmake -S "$ROOT" -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release "$@" >"$dir/fsi-configure.log" 2>&1 \
+      || { cat "$dir/fsi-configure.log" >&2; die "CMake configure failed (log: $dir/fsi-configure.log)"; }
   fi
   local jobs; jobs=$(nproc)
-  cmake --build "$dir" -j "$jobs" >"$dir.build.log" 2>&1 \
-    || { tail -n 60 "$dir.build.log" >&2; die "build failed (full log: $dir.build.log)"; }
+  cmake --build "$dir" -j "$jobs" >"$dir/fsi-build.log" 2>&1 \
+    || { tail -n 60 "$dir/fsi-build.log" >&2; die "build failed (full log: $dir/fsi-build.log)"; }
 }
 
 cmd="${1:-}"

@@ -20,6 +20,8 @@ usage: ./fsi <command> [options]
   run [CASE_DIR] [--out DIR] [--set KEY=VALUE]...  run a scene (default $DEFAULT_CASE)
   test [--sanitize]                                build and run the test suite
   plot RESULTS_DIR                                 redraw the plots of a run
+  bench [fluid|structure|coupling|all] [options]   speed figures (medians, with the machine)
+  validate [structure|fluid|coupling|all]          long validation runs against references
 USAGE
 }
 
@@ -105,6 +107,12 @@ $(usage)" ;;
   plot)
     [[ $# -eq 1 ]] || die "plot needs RESULTS_DIR"
     exec "$PY" "$ROOT/post/plot.py" "$1"
+    ;;
+  bench|validate)
+    ensure_packages
+    mkdir -p "$ROOT/build"
+    build "$ROOT/build"
+    exec "$PY" "$ROOT/post/$cmd.py" "$@"
     ;;
   -h|--help|help) usage ;;
   *) echo "fsi: unknown command '$cmd'" >&2; usage >&2; exit 2 ;;

@@ -1,0 +1,207 @@
+#!/usr/bin/python3
+"""./fsi validate [structure|fluid|coupling|all] [--quick] [--out DIR]
+
+Long validation runs against analytic and published values (not CI): each runs real scenes
+through ./fsi's launcher, reads the HDF5 results and prints one PASS/FAIL line per check with the
+measured value, the reference, the tolerance and its source. Exit status 1 if any check fails.
+Results stay in DIR (default results/validate/<check>/) with their plots.
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+BIN = os.path.join(ROOT, "build", "bin")
+G = 9.81
+failures = []
+
+
+def check(name, ok, detail):
+    print(f"{'PASS' if ok else 'FAIL'} {name}: {detail}", flush=True)
+    if not ok:
+        failures.append(name)
+
+
+def launch(case, out, sets=()):
+    cmd = [os.path.join(BIN, "fsi-coupler"), "launch", case, "--out", out]
+    for s in sets:
+        cmd += ["--set", s]
+    print(f"[validate] {' '.join(cmd[1:])}", flush=True)
+    p = subprocess.run(cmd, cwd=ROOT)
+    subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "post", "plot.py"), out],
+                   cwd=ROOT, stdout=subprocess.DEVNULL)
+    return p.returncode
+
+
+def series(path, probe, quantity):
+    with h5py.File(path, "r") as f:
+        return f[f"probes/{probe}/time"][()], f[f"probes/{probe}/{quantity}"][()]
+
+
+def dominant_frequency(t, y, fmin=0.0):
+    dt = float(np.median(np.diff(t)))
+    tu = np.arange(t[0], t[-1], dt)
+    yu = np.interp(tu, t, y)
+    yu = (yu - yu.mean()) * np.hanning(len(yu))
+    n = 16 * len(yu)
+    spec = np.abs(np.fft.rfft(yu, n))
+    f = np.fft.rfftfreq(n, dt)
+    m = f > fmin
+    return f[m][np.argmax(spec[m])]
+
+
+def structure(args):
+    """Natural frequencies and static deflections of the paper's walls."""
+    def modes(extra):
+        out = subprocess.run([os.path.join(BIN, "fsi-structure"), "modes", "--count", "3", "--json"] + extra,
+                             cwd=ROOT, stdout=subprocess.PIPE, text=True, check=True).stdout
+        return json.loads(out)["frequencies_hz"]
+    ref = "Euler-Bernoulli (beta l)^2/(2 pi l^2) sqrt(EI/rho A), shared/reference/README.md"
+    for label, extra, expect in [
+            ("roof SS", ["--case", "cases/roof-beam-modes"], [10.556, 42.22, 95.00]),
+            ("roof CC", ["--case", "cases/roof-beam-modes", "--support", "clamped"], [23.93, 65.96, 129.3]),
+            ("wall SS", ["--case", "cases/lateral-wall-static"], [33.13]),
+            ("wall CC", ["--case", "cases/lateral-wall-static", "--support", "clamped"], [75.11])]:
+        f = modes(extra)
+        for i, e in enumerate(expect):
+            check(f"structure {label} f{i + 1}", abs(f[i] - e) <= 0.005 * e,
+                  f"{f[i]:.4f} Hz vs {e} Hz (0.5 %, {ref})")
+
+
+def fluid_hydrostatic(args):
+    out = os.path.join(args.out, "hydrostatic")
+    l0 = 0.004
+    if launch("cases/hydrostatic", out, [f"fluid.l0={l0}", "time.end=2.0"]) != 0:
+        return check("fluid hydrostatic run", False, "the run failed (see summary.json)")
+    t, p = series(os.path.join(out, "fluid.h5"), "bottom", "pressure")
+    m = (t > 1.0) & (t <= 2.0)
+    ref = 998.0 * G * 0.356
+    mean, std = p[m].mean(), p[m].std()
+    check("fluid hydrostatic mean", abs(mean - ref) <= 0.02 * ref,
+          f"{mean:.1f} Pa vs rho g h = {ref:.1f} Pa (2 %)")
+    check("fluid hydrostatic std", std <= 0.05 * mean, f"{std:.1f} Pa vs 5 % of the mean")
+    with h5py.File(os.path.join(out, "fluid.h5"), "r") as f:
+        vel = f["snapshots/velocity"][-1]
+        kind = f["snapshots/kind"][-1][:, 0]
+        pos = f["snapshots/positions"][-1]
+        surf = f["snapshots/free_surface"][-1][:, 0]
+    fl = kind == 0
+    vmax = np.linalg.norm(vel[fl, :2], axis=1).max()
+    check("fluid hydrostatic max speed", vmax < 0.01, f"{vmax:.4f} m/s at t = 2 s vs 0.01 m/s")
+    top = pos[fl & (surf > 0) & (np.abs(pos[:, 0]) < 0.3), 1]
+    level = np.median(top) if len(top) else float("nan")
+    check("fluid hydrostatic surface", abs(level - 0.356) <= 0.5 * l0,
+          f"median free-surface particle height {level:.4f} m vs 0.356 m (0.5 l0)")
+
+
+def fluid_dam_break(args):
+    out = os.path.join(args.out, "dam-break")
+    if launch("cases/dam-break", out, ["time.output_interval=0.0025"]) != 0:
+        return check("fluid dam-break run", False, "the run failed")
+    L = 0.146
+    with h5py.File(os.path.join(out, "fluid.h5"), "r") as f:
+        ts = f["snapshots/time"][()]
+        kind = f["snapshots/kind"][0][:, 0]
+        fronts = []
+        for k in range(len(ts)):
+            pos = f["snapshots/positions"][k]
+            fl = (kind == 0) & (pos[:, 1] < 0.1 * L)
+            fronts.append(pos[fl, 0].max() if fl.any() else 0.0)
+    T = ts * math.sqrt(2 * G / L)
+    Z = np.array(fronts) / L
+    ref = [(0.832, 1.217), (1.219, 1.474), (1.997, 2.292), (2.547, 2.995)]
+    for Tr, Zr in ref:
+        z = np.interp(Tr, T, Z)
+        check(f"fluid dam-break front T={Tr}", 0.95 * Zr <= z <= 1.15 * Zr,
+              f"Z = {z:.3f} vs Martin & Moyce {Zr} (0.95x..1.15x)")
+    ritter = np.all(Z <= 1 + 2 * T + 1e-9)
+    check("fluid dam-break Ritter bound", ritter, f"max Z - (1 + 2T) = {np.max(Z - 1 - 2 * T):.3f} <= 0")
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    data = list(csv.DictReader(l for l in open(os.path.join(ROOT, "cases/dam-break/reference/dam-break-front.csv"))
+                               if not l.startswith("#")))
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    ax.plot(T, Z, "k-", label="this solver (fsi-fluid)")
+    for s, mk in (("MM225", "o"), ("MM1125", "s"), ("KO96", "^")):
+        pts = [(float(r["T"]), float(r["Z"])) for r in data if r["series"] == s]
+        ax.plot(*zip(*pts), mk, mfc="none", label={"MM225": "Martin & Moyce a=2.25 in",
+                                                  "MM1125": "Martin & Moyce a=1.125 in",
+                                                  "KO96": "Koshizuka & Oka 1996 (MPS)"}[s])
+    tt = np.linspace(0, T.max(), 50)
+    ax.plot(tt, 1 + 2 * tt, "k:", label="Ritter bound Z = 1 + 2T")
+    ax.set_xlabel("T = t sqrt(2g/L)")
+    ax.set_ylabel("Z = x/L")
+    ax.set_ylim(1, 4.2)
+    ax.set_xlim(0, min(T.max(), 3.6))
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "plots", "dam-break-front.png"), dpi=110)
+
+
+def fluid_free_decay(args):
+    out = os.path.join(args.out, "sloshing-free-decay")
+    if launch("cases/sloshing-free-decay", out) != 0:
+        return check("fluid free-decay run", False, "the run failed")
+    t, p = series(os.path.join(out, "fluid.h5"), "left-wall", "pressure")
+    f = dominant_frequency(t[t > 0.5], p[t > 0.5], 0.3)
+    k = math.pi / 0.9
+    w1 = math.sqrt(G * k * math.tanh(k * 0.356))
+    check("fluid free-decay omega1", abs(2 * math.pi * f - w1) <= 0.02 * w1,
+          f"{2 * math.pi * f:.4f} rad/s vs linear theory {w1:.4f} rad/s (2 %)")
+
+
+def fluid_roll(args):
+    for l0 in (0.005, 0.004, 0.003):
+        out = os.path.join(args.out, f"rigid-tank-roll-{l0}")
+        rc = launch("cases/rigid-tank-roll", out, [f"fluid.l0={l0}"])
+        check(f"fluid rigid roll l0={l0}", rc == 0, "10 periods completed" if rc == 0 else "run failed")
+
+
+def coupling(args):
+    ref_out = os.path.join(args.out, "lateral-wall-hydrostatic")
+    launch("cases/lateral-wall-hydrostatic", ref_out)
+    with open(os.path.join(ref_out, "summary.json")) as f:
+        static = json.load(f)["figures"]["S1_m"]
+    for k in (1, 2, 5):
+        out = os.path.join(args.out, f"elastic-tank-hydrostatic-k{k}")
+        if launch("cases/elastic-tank-hydrostatic", out, [f"coupling.k={k}"]) != 0:
+            check(f"coupling hydrostatic k={k}", False, "the run failed")
+            continue
+        t, d = series(os.path.join(out, "structure.h5"), "S1", "displacement")
+        settled = d[t > t[-1] - 0.2].mean()
+        check(f"coupling hydrostatic k={k} S1", abs(settled - static) <= 0.05 * abs(static),
+              f"{1e3 * settled:.3f} mm vs standalone {1e3 * static:.3f} mm (5 %)")
+
+
+def main():
+    ap = argparse.ArgumentParser(prog="./fsi validate")
+    ap.add_argument("what", nargs="?", default="all",
+                    choices=["structure", "fluid", "fluid-roll", "coupling", "all"])
+    ap.add_argument("--out", default=os.path.join(ROOT, "results", "validate"))
+    args = ap.parse_args()
+    os.makedirs(args.out, exist_ok=True)
+    if args.what in ("structure", "all"):
+        structure(args)
+    if args.what in ("fluid", "all"):
+        fluid_hydrostatic(args)
+        fluid_dam_break(args)
+        fluid_free_decay(args)
+    if args.what in ("fluid-roll", "all"):
+        fluid_roll(args)
+    if args.what in ("coupling", "all"):
+        coupling(args)
+    print(f"{len(failures)} failed" + (": " + ", ".join(failures) if failures else ""))
+    sys.exit(1 if failures else 0)
+
+
+if __name__ == "__main__":
+    main()

@@ -156,7 +156,8 @@ std::string Reader::str(const char* field) {
   pos_ += n;
   return p_.substr(pos_ - n, n);
 }
-std::vector<double> Reader::f64s(const char* field, long expected) {
+template <class T>
+std::vector<T> Reader::array(const char* field, long expected, const char* type_note) {
   need(8, field);
   const auto n = get<std::uint64_t>(p_.data() + pos_);
   pos_ += 8;
@@ -164,30 +165,23 @@ std::vector<double> Reader::f64s(const char* field, long expected) {
                                        << " entries, more than the limit " << kMaxArray);
   FSI_CHECK(expected < 0 || n == static_cast<std::uint64_t>(expected),
             "message " << msg_ << ": field " << field << " has " << n << " entries, expected "
-                       << expected << " (as announced at the handshake)");
-  need(n * 8, field);
-  std::vector<double> v(n);
-  std::memcpy(v.data(), p_.data() + pos_, n * 8);
-  pos_ += n * 8;
+                       << expected << type_note);
+  need(n * sizeof(T), field);
+  std::vector<T> v(n);
+  std::memcpy(v.data(), p_.data() + pos_, n * sizeof(T));
+  pos_ += n * sizeof(T);
+  return v;
+}
+
+std::vector<double> Reader::f64s(const char* field, long expected) {
+  std::vector<double> v = array<double>(field, expected, " (as announced at the handshake)");
   for (std::size_t i = 0; i < v.size(); ++i)
     FSI_CHECK(std::isfinite(v[i]), "message " << msg_ << ": field " << field << "[" << i
                                               << "] is not finite (" << v[i] << ")");
   return v;
 }
 std::vector<std::int32_t> Reader::i32s(const char* field, long expected) {
-  need(8, field);
-  const auto n = get<std::uint64_t>(p_.data() + pos_);
-  pos_ += 8;
-  FSI_CHECK(n <= kMaxArray, "message " << msg_ << ": field " << field << " has " << n
-                                       << " entries, more than the limit " << kMaxArray);
-  FSI_CHECK(expected < 0 || n == static_cast<std::uint64_t>(expected),
-            "message " << msg_ << ": field " << field << " has " << n << " entries, expected "
-                       << expected);
-  need(n * 4, field);
-  std::vector<std::int32_t> v(n);
-  std::memcpy(v.data(), p_.data() + pos_, n * 4);
-  pos_ += n * 4;
-  return v;
+  return array<std::int32_t>(field, expected, "");
 }
 void Reader::finish() {
   FSI_CHECK(pos_ == p_.size(), "message " << msg_ << ": " << p_.size() - pos_
@@ -303,6 +297,13 @@ Welcome decode_welcome(const Frame& f) {
   FSI_CHECK(m.dt_fluid_s > 0 && m.k >= 1 && m.windows >= 1,
             "message Welcome: fields dt_fluid, k and windows must be positive");
   return m;
+}
+
+std::optional<Welcome> accept_welcome(const Frame& f) {
+  if (f.header.type == MessageType::Reject)
+    FSI_FAIL("the coupler refused the handshake: " << decode_reason(f));
+  if (f.header.type == MessageType::Stop) return std::nullopt;
+  return decode_welcome(f);
 }
 
 std::string encode(const FluidAdvance& m) {

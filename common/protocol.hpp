@@ -20,6 +20,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -95,6 +96,7 @@ public:
 
 private:
   void need(std::size_t n, const char* field);
+  template <class T> std::vector<T> array(const char* field, long expected, const char* note);
   const std::string& p_;
   std::size_t pos_ = 0;
   std::string msg_;
@@ -137,6 +139,9 @@ struct Welcome {
 };
 std::string encode(const Welcome& m);
 Welcome decode_welcome(const Frame& f);
+/// A participant's end of the handshake: Welcome -> its schedule; Reject -> fsi::Error with the
+/// coupler's reason; Stop (the run ended before it began) -> std::nullopt: exit 0.
+std::optional<Welcome> accept_welcome(const Frame& f);
 
 /// FluidAdvance: elastic kinematics of every structural particle at the window start
 /// (displacement from its reference position, velocity, acceleration; tank frame).

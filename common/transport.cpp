@@ -111,4 +111,9 @@ std::string Link::receive(double timeout_s) {
                                              << " s (coupling.timeout); stopping");
 }
 
+protocol::Frame Link::receive_frame(double timeout_s) {
+  const std::string bytes = receive(timeout_s);
+  return protocol::decode_frame(bytes.data(), bytes.size(), "the coupler");
+}
+
 }  // namespace fsi::transport

@@ -4,6 +4,8 @@
 // never collide); each participant connects a DEALER whose routing id is its role ("fluid",
 // "structure"). One protocol frame per ZeroMQ message.
 
+#include "common/protocol.hpp"
+
 #include <functional>
 #include <memory>
 #include <string>
@@ -40,6 +42,8 @@ public:
   /// Waits up to timeout_s for a frame from the coupler; throws fsi::Error on timeout or when
   /// the parent process (the coupler that started this one) has gone.
   std::string receive(double timeout_s);
+  /// receive() decoded and checked as a protocol frame from "the coupler".
+  protocol::Frame receive_frame(double timeout_s);
 
 private:
   struct Impl;

@@ -43,18 +43,10 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
     hello.depth_m = depth_layers * solver.l0();
     link.send(protocol::encode(hello));
     const double timeout = scene.coupling.timeout_s;
-    auto receive = [&]() {
-      const std::string bytes = link.receive(timeout);
-      return protocol::decode_frame(bytes.data(), bytes.size(), "the coupler");
-    };
-    const protocol::Frame first = receive();
-    if (first.header.type == protocol::MessageType::Reject)
-      FSI_FAIL("the coupler refused the handshake: " << protocol::decode_reason(first));
-    if (first.header.type == protocol::MessageType::Stop) {
-      spdlog::info("stop before the run: {}", protocol::decode_reason(first));
-      return 0;
-    }
-    const protocol::Welcome welcome = protocol::decode_welcome(first);
+    auto receive = [&]() { return link.receive_frame(timeout); };
+    const auto accepted = protocol::accept_welcome(receive());
+    if (!accepted) return 0;  // stopped before the run began
+    const protocol::Welcome welcome = *accepted;
     const long every = scene.time.output_every();
 
     FluidOutput out((std::filesystem::path(out_dir) / "fluid.h5").string(), scene, solver);

@@ -111,6 +111,17 @@ private:
     }
   }
 
+  /// Sends to a participant; if that fails, a dead process is the better explanation.
+  void send(const std::string& peer, const std::string& frame) {
+    try {
+      hub_.send(peer, frame);
+    } catch (const fsi::Error&) {
+      procs_.wait_all(0.5);  // let a process that just died be reaped
+      procs_.check();
+      throw;
+    }
+  }
+
   std::string name_of(const std::string& role) const {
     return role == "fluid" ? "fsi-fluid" : role == "structure" ? structure_name_ : role;
   }
@@ -142,8 +153,8 @@ private:
     w.dt_fluid_s = scene_.time.dt_s;
     w.k = scene_.coupling.k;
     w.windows = windows_;
-    hub_.send("fluid", protocol::encode(w));
-    hub_.send("structure", protocol::encode(w));
+    send("fluid", protocol::encode(w));
+    send("structure", protocol::encode(w));
     const auto init = protocol::decode_structure_result(expect("structure", MessageType::StructureResult),
                                                         structure_hello_->node_count());
     FSI_CHECK(init.window == 0, "the structure's initial state must be window 0, got " << init.window);
@@ -201,7 +212,7 @@ private:
       mapping_->particle_kinematics(state_.displacement, state_.velocity, state_.acceleration,
                                     adv.displacement, adv.velocity, adv.acceleration);
       auto t0 = Clock::now();
-      hub_.send("fluid", protocol::encode(adv));
+      send("fluid", protocol::encode(adv));
       const auto fr = protocol::decode_fluid_result(expect("fluid", MessageType::FluidResult), np);
       const double rt_fluid = since(t0);
       FSI_CHECK(fr.window == adv.window, "FluidResult for window " << fr.window << ", expected "
@@ -215,7 +226,7 @@ private:
       sa.dt_s = dt_s;
       sa.loads.assign(loads.data(), loads.data() + loads.size());
       t0 = Clock::now();
-      hub_.send("structure", protocol::encode(sa));
+      send("structure", protocol::encode(sa));
       auto next = protocol::decode_structure_result(
           expect("structure", MessageType::StructureResult), nn);
       const double rt_structure = since(t0);
@@ -257,7 +268,7 @@ private:
 
   void finish() {
     for (const char* peer : {"fluid", "structure"})
-      hub_.send(peer, protocol::encode_reason(MessageType::Stop, window_, "run completed"));
+      send(peer, protocol::encode_reason(MessageType::Stop, window_, "run completed"));
     if (!procs_.wait_all(60.0)) FSI_FAIL("participants did not exit within 60 s after Stop");
     FSI_CHECK(procs_.all_succeeded(), "a participant failed at the end: "
                                           << join(procs_.exit_report()));

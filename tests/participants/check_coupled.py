@@ -11,6 +11,9 @@ CHECK is one or more of
                  the midspan responses (final and time-mean) agree within 1e-6 relative
   mismatch       FAKE_FLUID_OFFSET = 0.05 m: the coupler refuses the handshake (exit 1, "interface
                  mismatch" in summary.json) and both participants exit non-zero
+  kill           a participant (fsi-structure, then the fluid) killed with SIGKILL mid-run: the
+                 coupler and the other participant stop within 5 s, the exit code is non-zero,
+                 summary.json names the killed process, and every HDF5 file written reads cleanly
 
 fsi-coupler starts `<its own folder>/fsi-fluid` as the fluid, so this script makes a private
 bin folder in --work with copies of fsi-coupler and fsi-structure and fsi-fluid -> fake_fluid.py
@@ -245,7 +248,72 @@ def check_mismatch(r, failures):
                f"({err[err.find('fsi-fluid:'):].rstrip(']')})", failures)
 
 
-CHECKS = {"static": check_static, "python-vs-cpp": check_python_vs_cpp,
+def pids_of(marker):
+    """Process ids whose command line contains `marker` (scans /proc)."""
+    pids = []
+    for d in os.listdir("/proc"):
+        if not d.isdigit():
+            continue
+        try:
+            cmd = Path(f"/proc/{d}/cmdline").read_bytes().split(b"\0")
+        except OSError:
+            continue
+        if any(marker.encode() in c for c in cmd):
+            pids.append((int(d), [c.decode(errors="replace") for c in cmd]))
+    return pids
+
+
+def check_kill(r, failures):
+    import signal
+    import time
+    for victim in ("fsi-structure", "fsi-fluid"):
+        name = f"kill-{victim}"
+        case = r.work / name
+        case.mkdir(parents=True, exist_ok=True)
+        (case / "case.toml").write_text(WALL.format(end=60.0, alpha1=0.0, command=""))
+        out = r.work / f"out-{name}"
+        shutil.rmtree(out, ignore_errors=True)
+        coupler = subprocess.Popen([str(r.bin / "fsi-coupler"), "launch", str(case / "case.toml"),
+                                    "--out", str(out)], stdout=subprocess.PIPE,
+                                   stderr=subprocess.STDOUT, text=True)
+        deadline = time.time() + 60
+        while time.time() < deadline and not (out / "coupling.h5").exists():
+            time.sleep(0.1)
+        time.sleep(1.0)  # well into the run
+        targets = [pid for pid, cmd in pids_of(str(out))
+                   if Path(cmd[0]).name == victim or (len(cmd) > 1 and Path(cmd[1]).name == victim)]
+        expect(len(targets) == 1, f"kill: found the running {victim} ({targets})", failures)
+        if not targets:
+            coupler.kill()
+            continue
+        os.kill(targets[0], signal.SIGKILL)
+        t_kill = time.time()
+        try:
+            coupler.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            coupler.kill()
+        stopped = time.time() - t_kill
+        time.sleep(0.2)
+        left = [pid for pid, _ in pids_of(str(out))]
+        expect(coupler.returncode not in (0, None) and stopped < 5.0 and not left,
+               f"kill {victim}: coupler exit {coupler.returncode} after {stopped:.2f} s (< 5 s), "
+               f"processes left {left}", failures)
+        s = json.loads((out / "summary.json").read_text())
+        expect(s["status"] == "failed" and victim in s.get("error", "") and
+               "killed by signal 9" in s.get("error", ""),
+               f"kill {victim}: summary.json says {s.get('error', '')[:110]!r}", failures)
+        for h5 in sorted(out.glob("*.h5")):
+            try:
+                with h5py.File(h5, "r") as f:
+                    n = 0
+                    for g in f["probes"].values():
+                        n += len(g["time"][()])
+                expect(n > 0, f"kill {victim}: {h5.name} reads cleanly ({n} samples)", failures)
+            except Exception as e:  # noqa: BLE001 - any failure to read is the finding
+                expect(False, f"kill {victim}: {h5.name} unreadable: {e}", failures)
+
+
+CHECKS = {"static": check_static, "kill": check_kill, "python-vs-cpp": check_python_vs_cpp,
           "mismatch": check_mismatch}
 
 

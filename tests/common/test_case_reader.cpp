@@ -2,6 +2,7 @@
 #include "common/case_reader.hpp"
 #include "common/error.hpp"
 
+#include <filesystem>
 #include <fstream>
 #include <gtest/gtest.h>
 #include <regex>
@@ -130,11 +131,16 @@ TEST(CaseReader, ProbeAndJointReferencesAreChecked) {
 }
 
 TEST(CaseReader, EveryCaseInTheRepositoryReads) {
-  // Smoke: every shipped scene passes validation.
-  for (const char* name : {"roof-beam-step", "roof-beam-modes", "lateral-wall-static"}) {
-    SCOPED_TRACE(name);
-    EXPECT_NO_THROW((void)fsi::read_case(std::string(FSI_SOURCE_DIR) + "/cases/" + name));
+  // Smoke: every shipped scene passes validation and has its README.
+  int count = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(FSI_SOURCE_DIR) + "/cases")) {
+    if (!entry.is_directory()) continue;
+    SCOPED_TRACE(entry.path().string());
+    EXPECT_NO_THROW((void)fsi::read_case(entry.path().string()));
+    EXPECT_TRUE(std::filesystem::exists(entry.path() / "README.md"));
+    ++count;
   }
+  EXPECT_GE(count, 10);
 }
 
 TEST(CaseFormatDoc, DocumentsEveryKey) {

@@ -11,6 +11,8 @@ CHECK is one or more of
                  the midspan responses (final and time-mean) agree within 1e-6 relative
   mismatch       FAKE_FLUID_OFFSET = 0.05 m: the coupler refuses the handshake (exit 1, "interface
                  mismatch" in summary.json) and both participants exit non-zero
+  concurrent     two coupled runs at once on this machine (each coupler binds its own ephemeral
+                 loopback port): both complete with the same result
   kill           a participant (fsi-structure, then the fluid) killed with SIGKILL mid-run: the
                  coupler and the other participant stop within 5 s, the exit code is non-zero,
                  summary.json names the killed process, and every HDF5 file written reads cleanly
@@ -313,7 +315,31 @@ def check_kill(r, failures):
                 expect(False, f"kill {victim}: {h5.name} unreadable: {e}", failures)
 
 
-CHECKS = {"static": check_static, "kill": check_kill, "python-vs-cpp": check_python_vs_cpp,
+def check_concurrent(r, failures):
+    runs = []
+    for i in range(2):
+        case = r.work / f"concurrent-{i}"
+        case.mkdir(parents=True, exist_ok=True)
+        (case / "case.toml").write_text(WALL.format(end=0.05, alpha1=0.0, command=""))
+        out = r.work / f"out-concurrent-{i}"
+        shutil.rmtree(out, ignore_errors=True)
+        runs.append((out, subprocess.Popen([str(r.bin / "fsi-coupler"), "launch",
+                                            str(case / "case.toml"), "--out", str(out)],
+                                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                           text=True)))
+    endpoints = []
+    for out, p in runs:
+        text, _ = p.communicate(timeout=120)
+        endpoints += [l.split()[-1] for l in text.splitlines() if l.startswith("[coupler] endpoint")]
+        s = json.loads((out / "summary.json").read_text())
+        completed(p, s, failures, f"concurrent {out.name}")
+    expect(len(set(endpoints)) == 2, f"concurrent: two distinct endpoints {endpoints}", failures)
+    if all(p.returncode == 0 for _, p in runs):
+        a, b = (probes_cpp(out, ["left"])["left"] for out, _ in runs)
+        expect(a == b, f"concurrent: identical S1 histories ({a[0]:.9e} m both)", failures)
+
+
+CHECKS = {"static": check_static, "kill": check_kill, "concurrent": check_concurrent, "python-vs-cpp": check_python_vs_cpp,
           "mismatch": check_mismatch}
 
 

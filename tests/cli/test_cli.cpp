@@ -109,6 +109,27 @@ TEST(FsiRun, StructureSceneWritesResultsAndSummary) {
       << again.out;
 }
 
+TEST(FsiRun, FluidSceneStartsTheFluidAlone) {
+  // A rigid-wall scene needs no coupler and no structure: fsi-fluid runs alone.
+  const fs::path out = temp_dir("fluid");
+  const Result r = run(bin + "/fsi-coupler launch cases/hydrostatic --out " + out.string() +
+                       " --set fluid.l0=0.02 --set time.end=0.002 --set time.output_interval=0.001");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("[launch] processes: fsi-fluid\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("[launch] effects: fluid, gravity, viscosity\n"), std::string::npos);
+  const std::string summary = slurp(out / "summary.json");
+  EXPECT_NE(summary.find("\"processes\": [\"fsi-fluid\"]"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"status\": \"completed\""), std::string::npos) << summary;
+  ASSERT_TRUE(fs::exists(out / "fluid.xdmf"));
+  H5::H5File f((out / "fluid.h5").string(), H5F_ACC_RDONLY);
+  hsize_t n = 0;
+  f.openDataSet("/probes/bottom/pressure").getSpace().getSimpleExtentDims(&n);
+  EXPECT_EQ(n, 21u);  // t = 0 and each of the 20 steps
+  hsize_t dims[3] = {0, 0, 0};
+  f.openDataSet("/snapshots/positions").getSpace().getSimpleExtentDims(dims);
+  EXPECT_EQ(dims[0], 3u);  // t = 0, 0.001, 0.002
+}
+
 TEST(FsiRun, StaticLateralWallMatchesTextbook) {
   // Simply supported beam under a linearly varying load q0 -> 0: mid-span deflection
   // 5 q0 l^4 / (768 EI) (half the uniform-load value by antisymmetry); 0.5% tolerance.

@@ -103,4 +103,18 @@ void RunSummary::write(const std::string& path) const {
   std::filesystem::rename(tmp, path);
 }
 
+void RunSummary::complete(const std::string& path, double wall_s) {
+  status = "completed";
+  error.clear();
+  wall_time_s = wall_s;
+  write(path);
+}
+
+void RunSummary::fail(const std::string& path, const std::string& why, double wall_s) {
+  status = "failed";
+  error = why;
+  wall_time_s = wall_s;
+  write(path);
+}
+
 }  // namespace fsi

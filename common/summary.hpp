@@ -32,6 +32,10 @@ struct RunSummary {
 
   /// Writes JSON atomically (temporary file + rename): a reader never sees half a file.
   void write(const std::string& path) const;
+  /// Marks the run completed after wall_s seconds and writes it.
+  void complete(const std::string& path, double wall_s);
+  /// Marks the run failed with `why` after wall_s seconds and writes it.
+  void fail(const std::string& path, const std::string& why, double wall_s);
 };
 
 /// Minimal JSON string escaping.

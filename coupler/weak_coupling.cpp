@@ -272,9 +272,7 @@ private:
     if (!procs_.wait_all(60.0)) FSI_FAIL("participants did not exit within 60 s after Stop");
     FSI_CHECK(procs_.all_succeeded(), "a participant failed at the end: "
                                           << join(procs_.exit_report()));
-    summary_.status = "completed";
-    summary_.wall_time_s = since(wall0_);
-    summary_.write(summary_path_);
+    summary_.complete(summary_path_, since(wall0_));
     std::cout << "[coupler] completed " << windows_ << " windows in " << summary_.wall_time_s
               << " s wall; results in " << o_.out_dir << std::endl;
   }
@@ -294,12 +292,10 @@ private:
       if (out_) out_->flush();
     } catch (...) {
     }
-    summary_.status = "failed";
-    summary_.error = why + " [at t = " + std::to_string(summary_.simulated_time_s) +
-                     " s, window " + std::to_string(window_) + "; " + join(procs_.exit_report()) +
-                     "]";
-    summary_.wall_time_s = since(wall0_);
-    summary_.write(summary_path_);
+    summary_.fail(summary_path_,
+                  why + " [at t = " + std::to_string(summary_.simulated_time_s) + " s, window " +
+                      std::to_string(window_) + "; " + join(procs_.exit_report()) + "]",
+                  since(wall0_));
   }
 
   static std::string join(const std::vector<std::string>& v) {

@@ -95,19 +95,14 @@ int run_scene(const std::string& case_path, const std::string& out_dir,
     summary.figures["ppe_iterations_mean"] = double(ppe_iterations) / double(steps);
     summary.figures["us_per_particle_step"] =
         1e6 * solver->timers().total() / (double(steps) * solver->particles().size());
-    summary.status = "completed";
     summary.steps = steps;
     summary.simulated_time_s = solver->time();
-    summary.wall_time_s = since(wall0);
-    summary.write(summary_path);
+    summary.complete(summary_path, since(wall0));
     spdlog::info("completed in {:.2f} s wall; results in {}", summary.wall_time_s, out_dir);
     return 0;
   } catch (const std::exception& e) {
     if (solver) fill_timers(summary, *solver, output_s);
-    summary.status = "failed";
-    summary.error = e.what();
-    summary.wall_time_s = since(wall0);
-    summary.write(summary_path);
+    summary.fail(summary_path, e.what(), since(wall0));
     throw;
   }
 }

@@ -189,16 +189,11 @@ int run_scene(const std::string& case_path, const std::string& out_dir,
       summary.simulated_time_s = scene.structure.analysis == "static" ? 0.0 : scene.time.end_s;
     }
     out.flush();
-    summary.status = "completed";
-    summary.wall_time_s = seconds_since(wall0);
-    summary.write(summary_path);
+    summary.complete(summary_path, seconds_since(wall0));
     spdlog::info("completed in {:.2f} s wall; results in {}", summary.wall_time_s, out_dir);
     return 0;
   } catch (const std::exception& e) {
-    summary.status = "failed";
-    summary.error = e.what();
-    summary.wall_time_s = seconds_since(wall0);
-    summary.write(summary_path);
+    summary.fail(summary_path, e.what(), seconds_since(wall0));
     throw;
   }
 }

@@ -14,6 +14,7 @@
 // The same operator with the velocity gives the divergence model:
 //   <div u>_i = d/n0 sum (u_j - u_i) . r_ij / |r_ij|^2 w_ij.
 
+#include <Eigen/Dense>
 #include <string>
 
 #include "common/error.hpp"
@@ -57,15 +58,46 @@ public:
       ref = -pi;
     }
     Vec2 g = Vec2::Zero();
+    Vec2 shift = Vec2::Zero();  // corrected: (p_i - ref) sum w r/|r|^2, left uncorrected
+    Eigen::Matrix2d M = Eigen::Matrix2d::Zero();
     for (int k = nl.begin(i); k < nl.end(i); ++k) {
       const int j = nl.at(k);
       const Vec2 r = x[j] - x[i];
       const double r2 = r.squaredNorm();
       if (r2 >= re2 || !include(j)) continue;
-      g += (phi(j) - ref) * w_(std::sqrt(r2)) / r2 * r;
+      const double wr = w_(std::sqrt(r2)) / r2;
+      if (corrected_) {
+        g += (phi(j) - pi) * wr * r;
+        shift += (pi - ref) * wr * r;
+        M += wr * r * r.transpose();
+      } else {
+        g += (phi(j) - ref) * wr * r;
+      }
+    }
+    if (corrected_) {
+      // Renormalised gradient: M = sum w r r^T/|r|^2 is n0/2 I on the full lattice (then this is
+      // the plain model); in a truncated neighbourhood (free surface, dry wall) M^-1 restores
+      // exactness for linear fields. Ill-conditioned M (a few neighbours on a line): plain model.
+      // The shift term of "min"/"sum" (zero on a full lattice at rest) is the stabilising
+      // repulsion; only the difference part is renormalised (renormalising the shift too
+      // amplifies it in the truncated rows below the free surface and grows a surface mode).
+      const double det = M.determinant();
+      const double full = 0.5 / coef_;  // n0/2
+      if (det > min_det_ * full * full) return M.inverse() * g + coef_ * shift;
+      return coef_ * (g + shift);
     }
     return coef_ * g;
   }
+
+  /// Renormalised (corrected) gradient on/off (Randles & Libersky 1996; in MPS Khayyer & Gotoh
+  /// 2011, Appl. Ocean Res. 33; Tamai & Koshizuka 2014): <grad phi>_i = M_i^-1 sum (phi_j - phi_i)
+  /// w r/|r|^2 + d/n0 (phi_i - ref) sum w r/|r|^2 with M_i = sum w r r^T/|r|^2, falling back to
+  /// d/n0 when det M_i < min_det (n0/2)^2.
+  void set_corrected(bool on, double min_det = 0.1) {
+    corrected_ = on;
+    min_det_ = min_det;
+  }
+  bool corrected() const { return corrected_; }
 
   /// <div u>_i (difference form) over the neighbours with include(j).
   template <class Include>
@@ -87,6 +119,8 @@ private:
   GradientKind kind_ = GradientKind::Min;
   Kernel w_;
   double coef_ = 0.0;
+  bool corrected_ = false;
+  double min_det_ = 0.1;
 };
 
 }  // namespace fsi::fluid

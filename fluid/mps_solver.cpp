@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <Eigen/Geometry>
 #include <iomanip>
 
 #include "common/error.hpp"
@@ -38,6 +39,7 @@ MpsSolver::MpsSolver(const Case& c, const SolverOptions& opt) : opt_(opt) {
   lap_ = LaplacianModel(w_lap, lattice_constants(w_lap, l0_));
   const Kernel w_grad(kk, fp_.re_gradient * l0_);
   grad_ = GradientModel(gradient_from_name(fp_.pressure_gradient), w_grad, lattice_constants(w_grad, l0_).n0);
+  grad_.set_corrected(opt_.gradient_correction);
   sp_ = SurfaceParams{fp_.surface_beta, opt_.surface_beta_low, fp_.surface_asymmetry};
   cp_ = CollisionParams{fp_.collision_coefficient, fp_.collision_distance * l0_};
   PpeParams pp;
@@ -45,6 +47,9 @@ MpsSolver::MpsSolver(const Case& c, const SolverOptions& opt) : opt_(opt) {
   pp.density = rho_;
   pp.gravity = g_;
   pp.air_deficit = opt_.ppe_air_deficit;
+  pp.neumann = opt_.ppe_neumann;
+  pp.dt = dt_;
+  pp.hydrostatic_ghost = opt_.ppe_hydrostatic_ghost;
   pp.tolerance = fp_.ppe_tolerance;
   pp.max_iterations = fp_.ppe_max_iterations;
   pp.preconditioner = preconditioner_from_name(fp_.ppe_preconditioner);
@@ -115,18 +120,86 @@ void MpsSolver::assemble_ppe() {
   source_.assign(P_.x.size(), 0.0);
   const double a = (1.0 - fp_.gamma) * rho_ / dt_;
   const double b = fp_.gamma * rho_ / (dt_ * dt_);
+  const bool neu = opt_.ppe_neumann;
+  mark_dry_walls();
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < n; ++i) {
     if (!P_.in_ppe(i) || P_.surface[i]) continue;
-    const double div = a != 0.0 ? grad_.divergence(i, P_.x, nl_, P_.v, [](int) { return true; }) : 0.0;
-    source_[i] = a * div - b * (P_.n[i] - n0_) / n0_;
+    double div = 0.0;
+    if (a != 0.0) {
+      if (!neu)
+        div = grad_.divergence(i, P_.x, nl_, P_.v, [](int) { return true; });
+      else if (P_.kind[i] == Kind::Fluid)  // the wall jump is in the Neumann dummies
+        div = grad_.divergence(i, P_.x, nl_, P_.v, [&](int j) { return P_.kind[j] == Kind::Fluid; });
+    }
+    const double dn = opt_.density_compression_only ? std::max(0.0, P_.n[i] - n0_) : P_.n[i] - n0_;
+    source_[i] = a * div - b * dn / n0_;
   }
-  ppe_.assemble(P_, P_.x, nl_, P_.surface, source_);
+  if (neu) {
+    // Row velocity: u* of a fluid row; a wall row takes the mean u* of its fluid neighbours.
+    // Dummy normals in the inertial frame.
+    urow_.assign(P_.x.size(), Vec2::Zero());
+    nlab_.assign(P_.x.size(), Vec2::Zero());
+    const double th = motion_.angle(static_cast<double>(step_ + 1) * dt_);
+    const Eigen::Matrix2d R = Eigen::Rotation2Dd(th).toRotationMatrix();
+    const double re2 = w_n_.radius() * w_n_.radius();
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; ++i) {
+      if (P_.kind[i] == Kind::Dummy) {
+        nlab_[i] = R * P_.normal[i];
+      } else if (P_.kind[i] == Kind::Fluid) {
+        urow_[i] = P_.v[i];
+      } else {
+        Vec2 s = Vec2::Zero();
+        double ws = 0.0;
+        for (int k = nl_.begin(i); k < nl_.end(i); ++k) {
+          const int j = nl_.at(k);
+          if (P_.kind[j] != Kind::Fluid) continue;
+          const double r2 = (P_.x[j] - P_.x[i]).squaredNorm();
+          if (r2 >= re2) continue;
+          const double w = w_n_(std::sqrt(r2));
+          s += w * P_.v[j];
+          ws += w;
+        }
+        urow_[i] = ws > 0.0 ? Vec2(s / ws) : P_.v[i];
+      }
+    }
+  }
+  ppe_.assemble(P_, P_.x, nl_, P_.surface, source_, neu ? &urow_ : nullptr, neu ? &nlab_ : nullptr,
+                opt_.exclude_dry_walls ? &dry_ : nullptr);
+}
+
+void MpsSolver::mark_dry_walls() {
+  dry_.assign(P_.x.size(), 0);
+  if (!opt_.exclude_dry_walls) return;
+  // Dry: a free-surface wall particle with no fluid particle within 1.2 l0 (the wall particle
+  // level with the top fluid row is wet: Dirichlet p = 0 like that row; the ones above it act
+  // like the missing air neighbours of an open column).
+  const int n = P_.size();
+  const double d2 = 1.44 * l0_ * l0_;
+  const double re2 = w_n_.radius() * w_n_.radius();
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    if (P_.kind[i] != Kind::Wall) continue;
+    bool wet = false, any = false;  // any: a fluid particle within re_n (else dry even if n >= beta n0)
+    for (int k = nl_.begin(i); k < nl_.end(i) && !wet; ++k) {
+      const int j = nl_.at(k);
+      if (P_.kind[j] != Kind::Fluid) continue;
+      const double r2 = (P_.x[j] - P_.x[i]).squaredNorm();
+      if (r2 < d2) wet = true;
+      if (r2 < re2) any = true;
+    }
+    dry_[i] = P_.surface[i] ? !wet : !any;
+  }
+  for (int i = 0; i < n; ++i)
+    if (P_.kind[i] == Kind::Dummy && P_.parent[i] >= 0 && dry_[P_.parent[i]]) dry_[i] = 1;
 }
 
 void MpsSolver::solve_ppe() {
   last_ppe_ = ppe_.solve(P_, P_.surface, P_.p);
   const int n = P_.size();
+  for (int i = 0; i < n; ++i)
+    if (dry_[i] && P_.kind[i] == Kind::Wall) P_.p[i] = 0.0;
   if (opt_.clamp_negative_pressure)
     for (int i = 0; i < n; ++i)
       if (P_.in_ppe(i)) P_.p[i] = std::max(0.0, P_.p[i]);
@@ -145,7 +218,9 @@ void MpsSolver::correct() {
   for (int i = 0; i < n; ++i)
     if (P_.kind[i] == Kind::Fluid)
       scratch_[i] = grad_.gradient(i, P_.x, nl_, [&](int j) { return P_.p[j]; },
-                                   [&](int j) { return opt_.gradient_uses_dummies || P_.kind[j] != Kind::Dummy; });
+                                   [&](int j) {
+                                     return !dry_[j] && (opt_.gradient_uses_dummies || P_.kind[j] != Kind::Dummy);
+                                   });
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < n; ++i)
     if (P_.kind[i] == Kind::Fluid) {

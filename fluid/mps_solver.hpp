@@ -52,6 +52,20 @@ struct SolverOptions {
   bool ppe_dummy_hydrostatic = false; ///< PpeParams::dummy_hydrostatic (pressure_poisson.hpp)
   bool ppe_air_deficit = false;    ///< PpeParams::air_deficit (pressure_poisson.hpp)
   bool clamp_negative_pressure = false;  ///< p := max(p, 0) after the solve
+  bool gradient_correction = true;  ///< renormalised pressure gradient (gradient_model.hpp)
+  /// Wall condition of the PPE through Neumann dummies, wall jump left out of the divergence
+  /// source (pressure_poisson.hpp, "Neumann dummies"). Off: wall impulse in the source, dummies
+  /// out of the rows (or hydrostatic with ppe_dummy_hydrostatic).
+  bool ppe_neumann = true;
+  /// Dry wall particles (free-surface wall particles without a fluid particle within 1.2 l0) and
+  /// their dummies take no part in the PPE rows nor in the pressure gradient: like air.
+  bool exclude_dry_walls = true;
+  /// Number-density source term from compression only, -gamma rho/dt^2 max(n* - n0, 0)/n0: the
+  /// rows just below the free surface have n* < n0 from their truncated neighbourhood, and the full
+  /// term turns that into a suction (-300 Pa one row below the surface at l0 = 0.01) that pulls the
+  /// top rows down and drives a circulation at the walls.
+  bool density_compression_only = true;
+  bool ppe_hydrostatic_ghost = true;  ///< PpeParams::hydrostatic_ghost (pressure_poisson.hpp)
   bool record_probes = true;       ///< append a probe sample after every step
 };
 
@@ -110,6 +124,7 @@ private:
   void assemble_ppe();
   void solve_ppe();
   void correct();
+  void mark_dry_walls();
 
   FluidParams fp_;
   SolverOptions opt_;
@@ -130,6 +145,8 @@ private:
   std::vector<std::uint8_t> has_list_;
   std::vector<Vec2> scratch_;
   std::vector<double> source_;
+  std::vector<Vec2> urow_, nlab_;
+  std::vector<std::uint8_t> dry_;
   std::vector<Vec2> dv_;
   std::vector<PressureProbe> probes_;
   std::vector<ProbeSeries> series_;

@@ -105,14 +105,24 @@ Particles generate_particles(const Case& c, GenerationReport* report) {
   std::vector<BPoint> cand;
   for (const Seg& s : segs) {
     const double len = (s.b - s.a).norm();
-    const int m = std::max(1, static_cast<int>(std::lround(len / l0)));
-    const Vec2 t = (s.b - s.a) / len;
+    // Spacing exactly l0 from the lower (then left) end point, so that the wall layer stays on
+    // the fluid lattice when the length is not a multiple of l0 (e.g. a 0.508 m tank side at
+    // l0 = 0.01): a stretched spacing shifts the wall rows against the fluid rows, which breaks
+    // the lattice sums of every operator next to the wall. The last particle takes the rest of
+    // the length (its representative length is the remainder, so the lengths sum to len).
+    const bool from_a = s.a.y() < s.b.y() - 1e-12 || (std::abs(s.a.y() - s.b.y()) <= 1e-12 && s.a.x() <= s.b.x());
+    const Vec2 o = from_a ? s.a : s.b;
+    const Vec2 t = (from_a ? s.b - s.a : s.a - s.b) / len;
+    const double lm = len / l0;
+    const int m = std::max(1, static_cast<int>(std::ceil(lm - 1e-6)));
     const int kmax = s.both ? 0 : layers;
     for (int k = 0; k <= kmax; ++k)
       for (int i = 0; i < m; ++i) {
         const double off = s.both ? 0.0 : (k + 0.5) * l0;
-        const Vec2 x = s.a + (i + 0.5) * (len / m) * t + off * s.n;
-        cand.push_back({x, s.n, k == 0 ? len / m : 0.0, k, s.body, k == 0 ? Kind::Wall : Kind::Dummy});
+        const double along = m == 1 ? 0.5 * len : (i + 0.5) * l0;
+        const double seg_len = m == 1 ? len : (i + 1 < m ? l0 : len - (m - 1) * l0);
+        const Vec2 x = o + along * t + off * s.n;
+        cand.push_back({x, s.n, k == 0 ? seg_len : 0.0, k, s.body, k == 0 ? Kind::Wall : Kind::Dummy});
       }
   }
   // Corner fill: within a polyline, and between any two segments sharing an end point.

@@ -25,12 +25,16 @@ const char* to_string(Preconditioner p) {
 }
 
 void PressurePoisson::assemble(const Particles& P, const std::vector<Vec2>& x, const NeighborList& nl,
-                               const std::vector<std::uint8_t>& surface, const std::vector<double>& source) {
+                               const std::vector<std::uint8_t>& surface, const std::vector<double>& source,
+                               const std::vector<Vec2>* row_velocity, const std::vector<Vec2>* normals,
+                               const std::vector<std::uint8_t>* excluded) {
   const int np = P.size();
   row_of_.assign(x.size(), -1);
   particle_of_.clear();
+  const bool neumann = prm_.neumann && row_velocity && normals;
+  const auto out = [&](int j) { return excluded && (*excluded)[j]; };
   for (int i = 0; i < np; ++i)
-    if (P.in_ppe(i) && !surface[i]) {
+    if (P.in_ppe(i) && !surface[i] && !out(i)) {
       row_of_[i] = static_cast<int>(particle_of_.size());
       particle_of_.push_back(i);
     }
@@ -48,7 +52,7 @@ void PressurePoisson::assemble(const Particles& P, const std::vector<Vec2>& x, c
     std::uint8_t ts = 0;
     for (int k = nl.begin(i); k < nl.end(i); ++k) {
       const int j = nl.at(k);
-      if (!P.in_ppe(j) || (x[j] - x[i]).squaredNorm() >= re2) continue;
+      if (!P.in_ppe(j) || out(j) || (x[j] - x[i]).squaredNorm() >= re2) continue;
       if (row_of_[j] >= 0)
         ++c;
       else
@@ -82,11 +86,19 @@ void PressurePoisson::assemble(const Particles& P, const std::vector<Vec2>& x, c
     for (int k = nl.begin(i); k < nl.end(i); ++k) {
       const int j = nl.at(k);
       const double r2 = (x[j] - x[i]).squaredNorm();
-      if (r2 >= re2) continue;
+      if (r2 >= re2 || out(j)) continue;
       const double a = lap_.coefficient(std::sqrt(r2));
       all += a;
+      if (prm_.hydrostatic_ghost) extra -= a * prm_.density * prm_.gravity.dot(x[j] - x[i]);
       if (!P.in_ppe(j)) {
-        if (prm_.dummy_hydrostatic) extra += a * prm_.density * prm_.gravity.dot(x[j] - x[i]);
+        const Vec2 dx = x[j] - x[i];
+        if (neumann) {
+          const Vec2& nj = (*normals)[j];
+          const Vec2 acc = ((*row_velocity)[i] - P.v[j]) / prm_.dt - prm_.gravity;
+          extra += a * prm_.density * (prm_.gravity.dot(dx) + acc.dot(nj) * dx.dot(nj));
+        } else if (prm_.dummy_hydrostatic) {
+          extra += a * prm_.density * prm_.gravity.dot(dx);
+        }
         continue;
       }
       diag += a;

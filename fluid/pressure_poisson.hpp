@@ -23,6 +23,23 @@
 // dummies included, so walls are not mistaken for air) to the diagonal only: the matrix stays
 // symmetric and becomes more diagonally dominant. (The idea of the "space potential particles"
 // of Tsukamoto et al. 2016 in MPS, here in its simplest diagonal form.)
+// Neumann dummies (MpsSolver default): the dummy term above generalised to the projection's wall
+// condition dp/dn = rho/dt (u* - u_wall).n (normal part) with the hydrostatic rho g.t along the
+// wall: p_d - p_i = rho [g.dx + (((u*_i - u_d)/dt - g).n_d)(dx.n_d)]. In still water
+// (u* = dt g) this is exactly rho g.dx, so p = rho g (h - y) solves every row next to a wall;
+// the wall jump must then be left out of the divergence source (MpsSolver does), otherwise the
+// wall impulse is counted twice. Wall rows use the mean u* of their fluid neighbours.
+// `excluded` particles (dry wall particles above the waterline and their dummies) take no part
+// in any row: like the missing neighbours at the free surface (no flux), so that a column next
+// to a side wall sees the same truncated neighbourhood as an open one.
+// Hydrostatic ghost (MpsSolver default): a row near the free surface (or an irregular one)
+// misses part of the lattice; left out, the missing neighbours act like p_j = p_i, so even the
+// hydrostatic field p = rho g.x + c does not solve the rows below the surface (a pressure deficit
+// of ~3 rho g l0 over the top rows and a 2-D defect at the waterline of a wall). Here they take
+// p_i + rho g.dx: as sum over the full lattice of w dx = 0, their term is
+// -sum_{present j} a_ij rho g.dx_ij, a constant on the right-hand side (matrix unchanged). In
+// effect the rows solve for the deviation q = p - rho g.x with missing neighbours at q_i, and
+// every row is exact for the hydrostatic field, free surface and walls included.
 // The result is
 // a symmetric positive definite M-matrix whenever each connected group of unknowns touches the
 // free surface; groups that do not (e.g. a pocket of wall particles cut off from fluid and
@@ -51,6 +68,14 @@ struct PpeParams {
   bool dummy_hydrostatic = true;
   double density = 1000.0;       ///< [kg/m^3]
   Eigen::Vector2d gravity{0.0, -9.81};  ///< [m/s^2]
+  /// Neumann wall condition through the dummies (see header, "Neumann dummies"): dummy j in the
+  /// row of i enters with p_j - p_i = rho [g.dx + (((u_i - u_j)/dt - g).n_j)(dx.n_j)], dx = x_j - x_i,
+  /// u_i the row's velocity (assemble's `row_velocity`), n_j the dummy's wall normal (`normals`,
+  /// inertial frame). Takes precedence over dummy_hydrostatic.
+  bool neumann = false;
+  /// Hydrostatic ghost (see header): missing neighbours take p_i + rho g.dx instead of p_i.
+  bool hydrostatic_ghost = false;
+  double dt = 1e-4;  ///< [s] (neumann)
   /// Treat the empty part of a particle's Laplacian neighbourhood as air at p = 0 (see header).
   bool air_deficit = true;
   double tolerance = 1e-8;
@@ -76,7 +101,9 @@ public:
   /// Assembles the system at positions x: unknowns are in_ppe && !surface; `source` is b_i for
   /// every particle (only unknowns read).
   void assemble(const Particles& P, const std::vector<Vec2>& x, const NeighborList& nl,
-                const std::vector<std::uint8_t>& surface, const std::vector<double>& source);
+                const std::vector<std::uint8_t>& surface, const std::vector<double>& source,
+                const std::vector<Vec2>* row_velocity = nullptr, const std::vector<Vec2>* normals = nullptr,
+                const std::vector<std::uint8_t>* excluded = nullptr);
 
   /// Solves, warm-started from p (per particle); writes p of unknowns and sets p = 0 on
   /// free-surface fluid/wall particles. Dummy pressures are left to the caller.

@@ -46,7 +46,7 @@ TEST(PressurePoisson, MatrixIsSymmetricDiagonallyDominant) {
 
 // KNOWN FAILURE (disabled): the one-step pressure is 13-15 % low near the bottom and negative
 // in the second row below the surface; see fluid/README.md "Status".
-TEST(PressurePoisson, DISABLED_StillColumnOneStep) {
+TEST(PressurePoisson, StillColumnOneStep) {
   for (const char* pre : {"diagonal", "ichol", "none"}) {
     const double l0 = 0.0025, h = 0.1;
     fsi::Case c = test::hydrostatic(l0, 0.1, 0.15, h);

@@ -15,9 +15,9 @@ using namespace fsi::fluid;
 // Short hydrostatic run: tank 0.2 x 0.15 m, water h = 0.1 m, l0 = 0.005 m, dt = 2e-4 s.
 // Bottom-centre probe averaged over 0.5-1.0 s within 3 % of rho g h (issue acceptance is 2 % at
 // l0 = 0.004 after 1 s settling; at l0 = h/20 the wall-layer offset alone is l0/(2h) = 2.5 %).
-// KNOWN FAILURE (disabled): the still tank develops a wall-driven circulation (0.05-0.1 m/s
-// with "sum", growing with "min"); see fluid/README.md "Status".
-TEST(Hydrostatic, DISABLED_ShortRunMatchesRhoGH) {
+// With Neumann dummies, the hydrostatic ghost, the renormalised "difference" gradient and the
+// compression-only density term the run stays still (max speed ~3e-4 m/s, probe within 0.01 %).
+TEST(Hydrostatic, ShortRunMatchesRhoGH) {
   fsi::Case c = test::hydrostatic(0.005, 0.2, 0.15, 0.1, 2e-4);
   const HydrostaticResult r = check_hydrostatic(c, "bottom", 0.5, 0.5);
   std::printf("%s\n", r.report().c_str());

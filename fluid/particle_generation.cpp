@@ -45,7 +45,11 @@ Vec2 outward_of(const Vec2& a, const Vec2& b, const std::string& side, const std
 struct PointSet {
   double h;
   std::unordered_map<long long, std::vector<Vec2>> cells;
-  static long long key(long ix, long iy) { return (static_cast<long long>(ix) << 32) ^ (iy & 0xffffffffLL); }
+  static long long key(long ix, long iy) {
+    // Shift the unsigned pattern: shifting a negative signed value is undefined (UBSan).
+    return static_cast<long long>((static_cast<unsigned long long>(ix) << 32) ^
+                                  (static_cast<unsigned long long>(iy) & 0xffffffffULL));
+  }
   bool near(const Vec2& p, double d) const {
     const long ix = static_cast<long>(std::floor(p.x() / h)), iy = static_cast<long>(std::floor(p.y() / h));
     for (long a = ix - 1; a <= ix + 1; ++a)

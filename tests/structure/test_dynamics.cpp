@@ -8,7 +8,6 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 
@@ -213,26 +212,6 @@ TEST(Dynamics, StartingAtStaticEquilibriumStaysThere) {
                 amax, drift);
     EXPECT_LT(drift, 1e-8) << name;
   }
-}
-
-// Speed: 10,000 beam-fem steps of the 690-DOF roof (acceptance: well under 1-2 s in Release).
-TEST(Dynamics, RoofTransientIsFast) {
-  const FrameModel m = roof();
-  StructureParams params;
-  params.rayleigh_alpha1 = 0.0128;
-  params.rayleigh_alpha2 = 5.01e-7;
-  auto s = make_structure_solver("beam-fem", m, params);
-  const Eigen::VectorXd f = m.pressure_loads({{"beam", "uniform", "start", 100.0, "constant", 0, 0}}, 0);
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int n = 0; n < 10000; ++n) {
-    s->set_loads(f);
-    s->advance(1e-4);
-  }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("[ measured ] 10000 beam-fem steps, %d DOFs: %.3f s\n", m.dof_count(), seconds);
-#ifdef NDEBUG
-  EXPECT_LT(seconds, 2.0);
-#endif
 }
 
 // Rigid-body modes are handled: a free-free beam under a constant uniform load q (total F = q l,

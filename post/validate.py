@@ -95,10 +95,11 @@ def fluid_hydrostatic(args):
     fl = kind == 0
     vmax = np.linalg.norm(vel[fl, :2], axis=1).max()
     check("fluid hydrostatic max speed", vmax < 0.01, f"{vmax:.4f} m/s at t = 2 s vs 0.01 m/s")
+    # A particle stands for an l0 x l0 cell: the surface is l0/2 above the top particle centres.
     top = pos[fl & (surf > 0) & (np.abs(pos[:, 0]) < 0.3), 1]
-    level = np.median(top) if len(top) else float("nan")
+    level = np.median(top) + 0.5 * l0 if len(top) else float("nan")
     check("fluid hydrostatic surface", abs(level - 0.356) <= 0.5 * l0,
-          f"median free-surface particle height {level:.4f} m vs 0.356 m (0.5 l0)")
+          f"free-surface level (surface particle centres + l0/2) {level:.4f} m vs 0.356 m (0.5 l0)")
 
 
 def fluid_dam_break(args):

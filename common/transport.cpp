@@ -111,6 +111,13 @@ std::string Link::receive(double timeout_s) {
                                              << " s (coupling.timeout); stopping");
 }
 
+void Link::report_failure(std::uint64_t window, const std::string& reason) noexcept {
+  try {
+    send(protocol::encode_reason(protocol::MessageType::Failed, window, reason));
+  } catch (...) {  // the coupler may be gone already: nothing more to tell
+  }
+}
+
 protocol::Frame Link::receive_frame(double timeout_s) {
   const std::string bytes = receive(timeout_s);
   return protocol::decode_frame(bytes.data(), bytes.size(), "the coupler");

@@ -44,6 +44,9 @@ public:
   std::string receive(double timeout_s);
   /// receive() decoded and checked as a protocol frame from "the coupler".
   protocol::Frame receive_frame(double timeout_s);
+  /// Tells the coupler this participant failed in `window` (a Failed message); never throws,
+  /// since it is called while handling another error.
+  void report_failure(std::uint64_t window, const std::string& reason) noexcept;
 
 private:
   struct Impl;

@@ -91,10 +91,7 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
     out.file().flush();
     return 0;
   } catch (const std::exception& e) {
-    try {
-      link.send(protocol::encode_reason(protocol::MessageType::Failed, window, e.what()));
-    } catch (...) {
-    }
+    link.report_failure(window, e.what());
     throw;
   }
 }

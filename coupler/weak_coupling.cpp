@@ -94,21 +94,19 @@ private:
   protocol::Frame expect(const std::string& peer, MessageType type) {
     const double timeout = scene_.coupling.timeout_s;
     std::string from, bytes;
-    for (;;) {
-      if (!hub_.receive(from, bytes, timeout, [&] { procs_.check(); }))
-        FSI_FAIL(name_of(peer) << " did not answer for " << timeout
-                               << " s (coupling.timeout) in window " << window_);
-      protocol::Frame f = protocol::decode_frame(bytes.data(), bytes.size(), name_of(from));
-      if (f.header.type == MessageType::Failed)
-        FSI_FAIL(name_of(from) << " failed: " << protocol::decode_reason(f));
-      FSI_CHECK(from == peer, "unexpected " << protocol::to_string(f.header.type) << " from "
-                                            << name_of(from) << " while waiting for "
-                                            << name_of(peer));
-      FSI_CHECK(f.header.type == type, "expected " << protocol::to_string(type) << " from "
-                                                   << name_of(peer) << ", got "
-                                                   << protocol::to_string(f.header.type));
-      return f;
-    }
+    if (!hub_.receive(from, bytes, timeout, [&] { procs_.check(); }))
+      FSI_FAIL(name_of(peer) << " did not answer for " << timeout
+                             << " s (coupling.timeout) in window " << window_);
+    protocol::Frame f = protocol::decode_frame(bytes.data(), bytes.size(), name_of(from));
+    if (f.header.type == MessageType::Failed)
+      FSI_FAIL(name_of(from) << " failed: " << protocol::decode_reason(f));
+    FSI_CHECK(from == peer, "unexpected " << protocol::to_string(f.header.type) << " from "
+                                          << name_of(from) << " while waiting for "
+                                          << name_of(peer));
+    FSI_CHECK(f.header.type == type, "expected " << protocol::to_string(type) << " from "
+                                                 << name_of(peer) << ", got "
+                                                 << protocol::to_string(f.header.type));
+    return f;
   }
 
   /// Sends to a participant; if that fails, a dead process is the better explanation.

@@ -183,7 +183,10 @@ Particles generate_particles(const Case& c, GenerationReport* report) {
       for (int i = 0; i < nx; ++i) {
         const Vec2 x = fb.min + Vec2((i + 0.5) * l0, (j + 0.5) * l0);
         if (x.y() > fb.max.y() + fb.surface_slope * (x.x() - xmid)) continue;  // tilted top
-        if (accepted.near(x, 0.5 * l0)) continue;
+        // A fluid particle closer than 0.9 l0 to a boundary particle is dropped: when the block
+        // width is not a multiple of l0 (0.9 m at l0 = 0.008) the last column would sit on the
+        // wall line, half a spacing from the wall layer, and blow the start up.
+        if (accepted.near(x, 0.9 * l0)) continue;
         P.add(Kind::Fluid, x);
       }
   }

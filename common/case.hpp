@@ -30,6 +30,9 @@ struct MotionParams {
   double omega_rad_s = 0.0;        ///< motion.omega [rad/s]
   Vec2 pivot{0.0, 0.0};            ///< motion.pivot [m]
   double ramp_s = 0.0;             ///< motion.ramp [s]: amplitude ramped up smoothly over this time
+  /// motion.duration [s]: the motion ends here, ramped down over the last `ramp` seconds; the
+  /// tank is then at rest (0 = forever).
+  double duration_s = 0.0;
   bool active() const { return kind != "none"; }
 };
 
@@ -48,6 +51,7 @@ struct FluidParams {
   std::string pressure_gradient = "difference"; ///< "difference" | "min" | "sum" (fluid/gradient_model.hpp)
   double collision_coefficient = 0.2;        ///< fluid.collision_coefficient [-] (0 = off)
   double collision_distance = 0.8;           ///< fluid.collision_distance [l0]
+  double shifting = 0.0;                     ///< fluid.shifting [-] particle shifting D = shifting l0^2 (0 = off)
   double ppe_tolerance = 1e-8;               ///< fluid.ppe_tolerance [-] relative residual
   int ppe_max_iterations = 2000;             ///< fluid.ppe_max_iterations
   std::string ppe_preconditioner = "diagonal"; ///< "diagonal" | "ichol" | "none"

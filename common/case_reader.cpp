@@ -461,6 +461,7 @@ Case build_case(const toml::table& root, Context& ctx, const std::string& direct
         m.number("omega", roll ? std::nullopt : std::optional(0.0), non_negative(), "[rad/s]");
     c.motion.pivot = m.vec2("pivot", Vec2(0.0, 0.0), "[m]");
     c.motion.ramp_s = m.number("ramp", 0.0, non_negative(), "[s]");
+    c.motion.duration_s = m.number("duration", 0.0, non_negative(), "[s]");
     m.finish();
   }
   top.each("fluid_block", [&](Section& s, std::size_t) {
@@ -496,6 +497,7 @@ Case build_case(const toml::table& root, Context& ctx, const std::string& direct
           f.number("collision_coefficient", p.collision_coefficient, between(0.0, 1.0), "[-]");
       p.collision_distance =
           f.number("collision_distance", p.collision_distance, between(0.0, 1.0), "[l0]");
+      p.shifting = f.number("shifting", p.shifting, between(0.0, 0.25), "[-]");
       p.ppe_tolerance = f.number("ppe_tolerance", p.ppe_tolerance, between(1e-14, 1e-1), "[-]");
       p.ppe_max_iterations =
           static_cast<int>(f.integer("ppe_max_iterations", p.ppe_max_iterations, 1, 1000000));

@@ -11,26 +11,46 @@ TankMotion::TankMotion(const MotionParams& m) {
   if (m.kind == "none") return;
   FSI_CHECK(m.kind == "roll", "motion.kind: unknown motion '" << m.kind << "'. Valid choices are: none, roll");
   FSI_CHECK(m.ramp_s >= 0.0, "motion.ramp must be >= 0, got " << m.ramp_s);
+  FSI_CHECK(m.duration_s == 0.0 || m.duration_s >= 2.0 * m.ramp_s,
+            "motion.duration must be 0 (forever) or at least 2 * motion.ramp = " << 2.0 * m.ramp_s << " s, got "
+                                                                                << m.duration_s);
   active_ = true;
+  duration_ = m.duration_s;
   amp_ = m.amplitude_deg * M_PI / 180.0;
   omega_ = m.omega_rad_s;
   ramp_ = m.ramp_s;
   pivot_ = m.pivot;
 }
 
+void TankMotion::envelope(double t, double& f, double& df) const {
+  f = 1.0;
+  df = 0.0;
+  if (duration_ > 0.0 && t >= duration_) {
+    f = 0.0;
+    return;
+  }
+  if (ramp_ <= 0.0) return;
+  if (t < ramp_) {  // ramp up
+    f = 0.5 * (1.0 - std::cos(M_PI * t / ramp_));
+    df = 0.5 * M_PI / ramp_ * std::sin(M_PI * t / ramp_);
+  } else if (duration_ > 0.0 && t > duration_ - ramp_) {  // ramp down to rest
+    const double s = duration_ - t;
+    f = 0.5 * (1.0 - std::cos(M_PI * s / ramp_));
+    df = -0.5 * M_PI / ramp_ * std::sin(M_PI * s / ramp_);
+  }
+}
+
 double TankMotion::angle(double t) const {
   if (!active_) return 0.0;
-  const double f = (ramp_ > 0.0 && t < ramp_) ? 0.5 * (1.0 - std::cos(M_PI * t / ramp_)) : 1.0;
+  double f, df;
+  envelope(t, f, df);
   return f * amp_ * std::sin(omega_ * t);
 }
 
 double TankMotion::rate(double t) const {
   if (!active_) return 0.0;
-  double f = 1.0, df = 0.0;
-  if (ramp_ > 0.0 && t < ramp_) {
-    f = 0.5 * (1.0 - std::cos(M_PI * t / ramp_));
-    df = 0.5 * M_PI / ramp_ * std::sin(M_PI * t / ramp_);
-  }
+  double f, df;
+  envelope(t, f, df);
   return amp_ * (df * std::sin(omega_ * t) + f * omega_ * std::cos(omega_ * t));
 }
 

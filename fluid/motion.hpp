@@ -1,6 +1,8 @@
 #pragma once
 // Prescribed tank kinematics (motion.kind = "roll"): theta(t) = f(t) A sin(omega t) about the
-// pivot, f a smooth ramp 0.5 (1 - cos(pi t / ramp)) for t < ramp (1 after; ramp = motion.ramp).
+// pivot, f a smooth ramp 0.5 (1 - cos(pi t / ramp)) for t < ramp (1 after; ramp = motion.ramp);
+// with motion.duration = D > 0 the mirror ramp 0.5 (1 - cos(pi (D - t) / ramp)) brings it to rest
+// over [D - ramp, D] and f = 0 after (a smooth excitation followed by free motion).
 // Applied to wall and dummy particles in the inertial frame: gravity stays vertical and the
 // walls move, x = pivot + R(theta) (x_ref + d_ext - pivot), v = theta' e_z x (x - pivot) + R v_ext,
 // where d_ext, v_ext are the (zero for rigid walls) externally prescribed structural motion in
@@ -31,7 +33,8 @@ public:
 
 private:
   bool active_ = false;
-  double amp_ = 0.0, omega_ = 0.0, ramp_ = 0.0;
+  void envelope(double t, double& f, double& df) const;
+  double amp_ = 0.0, omega_ = 0.0, ramp_ = 0.0, duration_ = 0.0;
   Vec2 pivot_ = Vec2::Zero();
 };
 

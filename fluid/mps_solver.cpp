@@ -245,6 +245,7 @@ void MpsSolver::step() {
   timers_.ppe_solve += seconds_since(t0);
   t0 = Clock::now();
   correct();
+  apply_shifting(P_, nl_, w_n_, n0_, l0_, dt_, fp_.surface_beta, ShiftingParams{opt_.shifting_coefficient, 0.2, fp_.shifting}, dr_);
   ++step_;
   if (opt_.record_probes)
     for (std::size_t k = 0; k < probes_.size(); ++k) {

@@ -29,6 +29,7 @@
 #include "fluid/motion.hpp"
 #include "fluid/neighbor_search.hpp"
 #include "fluid/particle_generation.hpp"
+#include "fluid/particle_shifting.hpp"
 #include "fluid/particles.hpp"
 #include "fluid/pressure_poisson.hpp"
 #include "fluid/probes.hpp"
@@ -67,6 +68,7 @@ struct SolverOptions {
   bool density_compression_only = true;
   bool ppe_hydrostatic_ghost = true;  ///< PpeParams::hydrostatic_ghost (pressure_poisson.hpp)
   bool record_probes = true;       ///< append a probe sample after every step
+  double shifting_coefficient = 0.0;  ///< particle_shifting.hpp A (velocity-scaled; B is fluid.shifting)
 };
 
 class MpsSolver {
@@ -147,7 +149,7 @@ private:
   std::vector<double> source_;
   std::vector<Vec2> urow_, nlab_;
   std::vector<std::uint8_t> dry_;
-  std::vector<Vec2> dv_;
+  std::vector<Vec2> dv_, dr_;
   std::vector<PressureProbe> probes_;
   std::vector<ProbeSeries> series_;
   PhaseTimers timers_;

@@ -47,9 +47,10 @@ std::string HydrostaticResult::report() const {
   return os.str();
 }
 
-HydrostaticResult check_hydrostatic(const Case& c, const std::string& probe, double settle_s, double measure_s) {
+HydrostaticResult check_hydrostatic(const Case& c, const std::string& probe, double settle_s, double measure_s,
+                                    const SolverOptions& opt) {
   HydrostaticResult r;
-  MpsSolver s(c);
+  MpsSolver s(c, opt);
   const FluidBlock& fb = c.fluid_blocks.front();
   r.l0_m = s.l0();
   r.expected_level_m = fb.max.y();
@@ -101,14 +102,14 @@ std::string DamBreakResult::report() const {
   return os.str();
 }
 
-DamBreakResult check_dam_break(const Case& c) {
+DamBreakResult check_dam_break(const Case& c, const SolverOptions& opt) {
   DamBreakResult r;
   const double Tref[4] = {0.832, 1.219, 1.997, 2.547};
   const double Zref[4] = {1.217, 1.474, 2.292, 2.995};
   const FluidBlock& fb = c.fluid_blocks.front();
   const double L = fb.max.x() - fb.min.x();
   const double tscale = std::sqrt(2.0 * c.gravity.norm() / L);
-  MpsSolver s(c);
+  MpsSolver s(c, opt);
   std::vector<double> Ts, Zs;
   r.worst_ritter = -1e300;
   const long steps = std::lround(std::min(c.time.end_s, 2.7 / tscale) / s.dt());
@@ -151,12 +152,12 @@ std::string RollResult::report() const {
   return os.str();
 }
 
-RollResult check_rigid_roll(const Case& c) {
+RollResult check_rigid_roll(const Case& c, const SolverOptions& opt) {
   RollResult r;
   Vec2 lo = Vec2::Constant(1e300), hi = Vec2::Constant(-1e300);
   for (const WallSpec& w : c.walls)
     for (const Vec2& p : w.points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-  MpsSolver s(c);
+  MpsSolver s(c, opt);
   r.run = run_steps(s, std::lround(c.time.end_s / c.time.dt_s), [&](const MpsSolver& m) {
     const Particles& P = m.particles();
     for (int i = 0; i < P.size(); ++i) {
@@ -170,6 +171,79 @@ RollResult check_rigid_roll(const Case& c) {
     }
   });
   r.pass = r.escapes == 0;
+  return r;
+}
+
+std::string FreeDecayResult::report() const {
+  std::ostringstream os;
+  os << "free decay: omega1 " << omega_rad_s << " rad/s from " << crossings << " crossings (linear theory "
+     << omega_lin_rad_s << ", " << 100.0 * (omega_rad_s - omega_lin_rad_s) / omega_lin_rad_s << " %), kinetic max "
+     << max_kinetic_j_m << " J/m (initial potential " << potential_j_m << " J/m), free phase peaks early "
+     << early_kinetic_j_m << " late " << late_kinetic_j_m << " J/m; " << run.ms_per_step
+     << " ms/step, PPE it " << run.mean_ppe_iterations << " -> " << (pass ? "PASS" : "FAIL");
+  return os.str();
+}
+
+FreeDecayResult check_free_decay(const Case& c, const SolverOptions& opt) {
+  FreeDecayResult r;
+  const FluidBlock& fb = c.fluid_blocks.front();
+  const double L = fb.max.x() - fb.min.x(), h = fb.max.y() - fb.min.y(), g = c.gravity.norm();
+  const double k = M_PI / L;
+  r.omega_lin_rad_s = std::sqrt(g * k * std::tanh(k * h));
+  // Surface y = h + s (x - xc): potential energy above the flat state, rho g s^2 L^3 / 24.
+  const double rho = c.fluid->density_kg_m3;
+  r.potential_j_m = rho * g * fb.surface_slope * fb.surface_slope * L * L * L / 24.0;
+  MpsSolver s(c, opt);
+  const double strip = 3.0 * s.l0();
+  r.run = run_steps(s, std::lround(c.time.end_s / c.time.dt_s), [&](const MpsSolver& m) {
+    const Particles& P = m.particles();
+    double top = -1e300, ke = 0.0;
+    const double area = m.l0() * m.l0();
+    for (int i = 0; i < P.size(); ++i) {
+      if (P.kind[i] != Kind::Fluid) continue;
+      ke += 0.5 * rho * area * P.v[i].squaredNorm();
+      const Vec2 q = m.tank_position(i);
+      if (q.x() < fb.min.x() + strip) top = std::max(top, q.y());
+    }
+    r.t.push_back(m.time());
+    r.eta.push_back(top + 0.5 * m.l0() - fb.max.y());
+    r.kinetic.push_back(ke);
+    r.max_kinetic_j_m = std::max(r.max_kinetic_j_m, ke);
+  });
+  // eta is the top of a particle column (l0 steps, jitter): a centred moving mean over 0.05 s
+  // (a twentieth of the period) before the crossings.
+  const std::size_t ns = r.eta.size();
+  const long half = std::max(1L, std::lround(0.025 / s.dt()));
+  std::vector<double> smooth(ns, 0.0);
+  for (std::size_t i = 0; i < ns; ++i) {
+    const std::size_t a = i > static_cast<std::size_t>(half) ? i - half : 0, b = std::min(ns, i + half + 1);
+    for (std::size_t j = a; j < b; ++j) smooth[i] += r.eta[j];
+    smooth[i] /= static_cast<double>(b - a);
+  }
+  // Free motion: from the end of the tank motion (motion.duration) or from t = 0.
+  const double t_free = c.motion.active() ? c.motion.duration_s : 0.0;
+  std::size_t i0 = 0;
+  while (i0 < ns && r.t[i0] < t_free) ++i0;
+  double mean = 0.0;
+  for (std::size_t i = i0; i < ns; ++i) mean += smooth[i];
+  mean /= static_cast<double>(std::max<std::size_t>(1, ns - i0));
+  std::vector<double> up;  // upward zero crossings, linear interpolation
+  for (std::size_t i = i0 + 1; i < ns; ++i) {
+    const double a = smooth[i - 1] - mean, b = smooth[i] - mean;
+    if (a < 0.0 && b >= 0.0) up.push_back(r.t[i - 1] + (r.t[i] - r.t[i - 1]) * a / (a - b));
+  }
+  r.crossings = static_cast<int>(up.size());
+  if (up.size() >= 3) r.omega_rad_s = 2.0 * M_PI * static_cast<double>(up.size() - 1) / (up.back() - up.front());
+  // No energy gain in free motion: the kinetic-energy peaks of the last third of the free phase
+  // stay below those of its first third (physical sloshing only decays).
+  const std::size_t third = (ns - i0) / 3;
+  r.early_kinetic_j_m = 0.0;
+  r.late_kinetic_j_m = 0.0;
+  for (std::size_t i = i0; i < i0 + third; ++i) r.early_kinetic_j_m = std::max(r.early_kinetic_j_m, r.kinetic[i]);
+  for (std::size_t i = ns - third; i < ns; ++i) r.late_kinetic_j_m = std::max(r.late_kinetic_j_m, r.kinetic[i]);
+  r.pass = up.size() >= 3 && std::abs(r.omega_rad_s - r.omega_lin_rad_s) <= 0.02 * r.omega_lin_rad_s &&
+           third > 0 && r.late_kinetic_j_m <= r.early_kinetic_j_m &&
+           (fb.surface_slope == 0.0 || r.max_kinetic_j_m <= r.potential_j_m);
   return r;
 }
 

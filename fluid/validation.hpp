@@ -43,7 +43,8 @@ struct HydrostaticResult {
   bool pass = false;
   std::string report() const;
 };
-HydrostaticResult check_hydrostatic(const Case& c, const std::string& probe, double settle_s, double measure_s);
+HydrostaticResult check_hydrostatic(const Case& c, const std::string& probe, double settle_s, double measure_s,
+                                    const SolverOptions& opt = {});
 
 /// Dam break (Koshizuka & Oka 1996 layout): surge front Z = x/L against T = t sqrt(2 g / L),
 /// L = width of the first fluid block, front = max x of fluid particles (+ l0/2) in the
@@ -58,7 +59,7 @@ struct DamBreakResult {
   bool pass = false;
   std::string report() const;
 };
-DamBreakResult check_dam_break(const Case& c);
+DamBreakResult check_dam_break(const Case& c, const SolverOptions& opt = {});
 
 /// Rolling tank: runs to time.end and checks that no fluid particle leaves the tank (the
 /// bounding box of the wall polylines, tank frame) at any step.
@@ -69,6 +70,26 @@ struct RollResult {
   bool pass = false;
   std::string report() const;
 };
-RollResult check_rigid_roll(const Case& c);
+RollResult check_rigid_roll(const Case& c, const SolverOptions& opt = {});
+
+/// Free sloshing decay: the fluid released at rest from a tilted surface (fluid_block
+/// surface_slope), or excited by a brief tank roll that ends at motion.duration (then measured
+/// from there on). Records the free-surface elevation eta(t) at the left wall (highest fluid
+/// particle within 3 l0 of the wall, + l0/2, tank frame) and the fluid kinetic energy per unit
+/// width. omega1 from the mean period between upward zero crossings of eta - mean(eta) after the
+/// first crossing. Criteria (issue): |omega1 - omega_lin| <= 2 % omega_lin, omega_lin^2 = g k tanh(k h),
+/// k = pi/L (linear theory, e.g. Faltinsen & Timokha 2009, Sloshing, Eq. 4.7); no energy gain in
+/// the free phase (kinetic peaks of its last third <= those of its first third); from a tilt, the
+/// kinetic energy never above the potential energy of the tilt.
+struct FreeDecayResult {
+  std::vector<double> t, eta, kinetic;
+  double omega_rad_s = 0, omega_lin_rad_s = 0, potential_j_m = 0, max_kinetic_j_m = 0;
+  double early_kinetic_j_m = 0, late_kinetic_j_m = 0;  ///< KE peaks, first and last third of the free phase
+  int crossings = 0;
+  FluidRunSummary run;
+  bool pass = false;
+  std::string report() const;
+};
+FreeDecayResult check_free_decay(const Case& c, const SolverOptions& opt = {});
 
 }  // namespace fsi::fluid

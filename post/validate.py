@@ -153,7 +153,8 @@ def fluid_free_decay(args):
     if launch("cases/sloshing-free-decay", out) != 0:
         return check("fluid free-decay run", False, "the run failed")
     t, p = series(os.path.join(out, "fluid.h5"), "left-wall", "pressure")
-    f = dominant_frequency(t[t > 0.5], p[t > 0.5], 0.3)
+    free = t > 1.25  # the exciting roll ends at 1.167 s (cases/sloshing-free-decay)
+    f = dominant_frequency(t[free], p[free], 0.3)
     k = math.pi / 0.9
     w1 = math.sqrt(G * k * math.tanh(k * 0.356))
     check("fluid free-decay omega1", abs(2 * math.pi * f - w1) <= 0.02 * w1,

@@ -2,9 +2,13 @@
 //   fsi_fluid_acceptance hydrostatic --l0 0.004 [--settle 1 --measure 1]
 //   fsi_fluid_acceptance dam-break --l0 0.004
 //   fsi_fluid_acceptance roll --l0 0.004 [--periods 10]
+//   fsi_fluid_acceptance decay --l0 0.008 --dt 2e-4 [--end 6]  (1 deg tilt released)
+//   any scene: --opt name=0|1,... toggles SolverOptions (mps_solver.hpp), e.g. --opt neumann=0
 //   fsi_fluid_acceptance bench --l0 0.004 [--steps 300]   (rolling tank, ms per step per phase)
 // Scenes are built in code (scenes.hpp) with the same geometry as the cases/ folders.
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <omp.h>
 
@@ -20,7 +24,10 @@ int main(int argc, char** argv) {
   double l0 = 0.004, settle = 1.0, measure = 1.0, periods = 10.0, dt = 1e-4, tol = -1;
   long steps = 300;
   int threads = 2;
-  std::string pre, grad, kernel;
+  std::string pre, grad, kernel, opts, series;
+  double end = 6.0, slope_deg = 1.0;
+  bool diag = false;
+  double shift = 0.0, shiftb = -1.0, excite = 0.0;
   double re_lap = -1, gamma = -1;
   app.add_option("scene", scene, "hydrostatic | dam-break | roll | bench")->required();
   app.add_option("--l0", l0);
@@ -36,6 +43,14 @@ int main(int argc, char** argv) {
   app.add_option("--kernel", kernel);
   app.add_option("--re-lap", re_lap);
   app.add_option("--gamma", gamma);
+  app.add_option("--opt", opts, "SolverOptions toggles: neumann, ghost, compress, corr, dry, clamp, dummygrad");
+  app.add_option("--end", end, "decay: simulated seconds");
+  app.add_option("--shift", shift, "particle shifting coefficient A (0 = off)");
+  app.add_option("--excite", excite, "decay: excite by a one-period roll of this amplitude [deg] instead of a tilt");
+  app.add_option("--shiftb", shiftb, "fluid.shifting B (default: the case default)");
+  app.add_flag("--diag", diag, "decay: print the fastest particle every 100 steps");
+  app.add_option("--slope", slope_deg, "decay: initial surface tilt [deg]");
+  app.add_option("--series", series, "decay: write t, eta, kinetic to this file");
   CLI11_PARSE(app, argc, argv);
   const auto tune = [&](fsi::Case& c) {
     c.fluid->threads = threads;
@@ -45,19 +60,105 @@ int main(int argc, char** argv) {
     if (!kernel.empty()) c.fluid->kernel = kernel;
     if (re_lap > 0) c.fluid->re_laplacian = re_lap;
     if (gamma >= 0) c.fluid->gamma = gamma;
+    if (shiftb >= 0) c.fluid->shifting = shiftb;
   };
+  SolverOptions so;
+  so.shifting_coefficient = shift;
   try {
+    std::size_t at = 0;
+    while (at < opts.size()) {
+      const std::size_t comma = std::min(opts.find(',', at), opts.size());
+      const std::string kv = opts.substr(at, comma - at);
+      at = comma + 1;
+      const std::size_t eq = kv.find('=');
+      FSI_CHECK(eq != std::string::npos, "--opt: expected name=0|1, got '" << kv << "'");
+      const std::string k = kv.substr(0, eq);
+      const bool v = kv.substr(eq + 1) != "0";
+      if (k == "neumann") so.ppe_neumann = v;
+      else if (k == "ghost") so.ppe_hydrostatic_ghost = v;
+      else if (k == "compress") so.density_compression_only = v;
+      else if (k == "corr") so.gradient_correction = v;
+      else if (k == "dry") so.exclude_dry_walls = v;
+      else if (k == "clamp") so.clamp_negative_pressure = v;
+      else if (k == "dummygrad") so.gradient_uses_dummies = v;
+      else if (k == "dummyhydro") so.ppe_dummy_hydrostatic = v;
+      else FSI_FAIL("--opt: unknown option '" << k << "'");
+    }
+    if (scene == "decay") {
+      fsi::Case c = test::hydrostatic(l0, 0.9, 0.508, 0.356, dt);
+      c.name = "sloshing-free-decay";
+      c.fluid_blocks.front().surface_slope = std::tan(slope_deg * M_PI / 180.0);
+      c.time.end_s = end;
+      if (excite > 0.0) {  // a smooth one-period roll at omega1, then free
+        c.fluid_blocks.front().surface_slope = 0.0;
+        c.motion.kind = "roll";
+        c.motion.amplitude_deg = excite;
+        c.motion.omega_rad_s = 5.383;
+        c.motion.pivot = fsi::Vec2(0.45, 0.0);
+        c.motion.ramp_s = M_PI / 5.383;
+        c.motion.duration_s = 2.0 * M_PI / 5.383;
+      }
+      tune(c);
+      if (diag) {  // where does the energy go: the fastest particles every 100 steps
+        MpsSolver m(c, so);
+        const long n = std::lround(end / dt);
+        for (long k = 0; k < n; ++k) {
+          m.step();
+          if ((k + 1) % 100) continue;
+          const Particles& P = m.particles();
+          double ke = 0, vmax = 0;
+          int im = -1;
+          for (int i = 0; i < P.size(); ++i) {
+            if (P.kind[i] != Kind::Fluid) continue;
+            ke += 0.5 * 1000 * l0 * l0 * P.v[i].squaredNorm();
+            if (P.v[i].norm() > vmax) vmax = P.v[i].norm(), im = i;
+          }
+          std::printf("t=%.4f KE=%.4f vmax=%.4f at (%.4f, %.4f) surf=%d n/n0=%.3f p=%.1f it=%d\n", m.time(), ke, vmax,
+                      P.x[im].x(), P.x[im].y(), P.surface[im], P.n[im] / m.n0_number_density(), P.p[im],
+                      m.last_ppe_iterations());
+        }
+        return 0;
+      }
+      const FreeDecayResult r = check_free_decay(c, so);
+      if (!series.empty()) {
+        std::FILE* f = std::fopen(series.c_str(), "w");
+        FSI_CHECK(f, "cannot write " << series);
+        for (std::size_t i = 0; i < r.t.size(); i += 10) std::fprintf(f, "%g %g %g\n", r.t[i], r.eta[i], r.kinetic[i]);
+        std::fclose(f);
+      }
+      std::printf("%s\n", r.report().c_str());
+      return r.pass ? 0 : 1;
+    }
     if (scene == "hydrostatic") {
       fsi::Case c = test::hydrostatic(l0, 0.9, 0.508, 0.356, dt);
       tune(c);
-      const HydrostaticResult r = check_hydrostatic(c, "bottom", settle, measure);
+      const HydrostaticResult r = check_hydrostatic(c, "bottom", settle, measure, so);
       std::printf("%s\n", r.report().c_str());
       return r.pass ? 0 : 1;
     }
     if (scene == "dam-break") {
       fsi::Case c = test::dam_break(l0, dt);
       tune(c);
-      const DamBreakResult r = check_dam_break(c);
+      if (diag) {  // the ten front-most particles at the Martin & Moyce times
+        MpsSolver m(c, so);
+        const double ts = std::sqrt(2.0 * 9.81 / 0.146);
+        for (double T : {0.832, 1.219, 1.997}) {
+          while (m.time() * ts < T) m.step();
+          const Particles& P = m.particles();
+          std::vector<std::pair<double, int>> xs;
+          for (int i = 0; i < P.size(); ++i)
+            if (P.kind[i] == Kind::Fluid) xs.push_back({-P.x[i].x(), i});
+          std::sort(xs.begin(), xs.end());
+          std::printf("T=%.3f:", T);
+          for (int q = 0; q < 10; ++q) {
+            const int i = xs[q].second;
+            std::printf(" (%.2f,%.2f s%d v%.2f)", P.x[i].x() / 0.146, P.x[i].y() / l0, P.surface[i], P.v[i].x());
+          }
+          std::printf("\n");
+        }
+        return 0;
+      }
+      const DamBreakResult r = check_dam_break(c, so);
       std::printf("%s\n", r.report().c_str());
       return r.pass ? 0 : 1;
     }
@@ -65,7 +166,7 @@ int main(int argc, char** argv) {
       fsi::Case c = test::rigid_roll(l0, periods, dt);
       tune(c);
       if (scene == "bench") c.time.end_s = static_cast<double>(steps) * dt;
-      const RollResult r = check_rigid_roll(c);
+      const RollResult r = check_rigid_roll(c, so);
       std::printf("%s\n", r.report().c_str());
       return r.pass ? 0 : 1;
     }

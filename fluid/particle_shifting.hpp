@@ -1,0 +1,71 @@
+#pragma once
+// Particle shifting (stabiliser against the anisotropic particle distributions, voids and
+// clusters that grow into pressure noise in flow), Fickian form of Lind, Xu, Stansby & Rogers
+// 2012 (J. Comput. Phys. 231, "Incompressible smoothed particle hydrodynamics for free-surface
+// flows: a generalised diffusion-based algorithm for stability and validations for impulsive
+// flows and propagating waves"), with the velocity-scaled diffusion coefficient of Skillen et al.
+// 2013 (CMAME 265) and, in MPS, the optimised shifting of Khayyer, Gotoh & Shimizu 2017
+// (J. Comput. Phys. 332):
+//   dr_i = -D_i <grad C>_i,   D_i = B l0^2 + A l0 |u_i| dt,   <grad C>_i = d/n0 sum_j r_ij/|r_ij|^2 w_ij
+// (r_ij = x_j - x_i over every particle kind; zero on the ideal lattice and at a wall with its
+// dummies, so still water on the lattice is not moved). Free surface (flagged or n < beta n0):
+// only the component tangent to the surface is kept, n_s = -<grad C>/|<grad C>| (OPS). The shift
+// is capped at 0.2 l0 per step. B = fluid.shifting (velocity-independent, per step); A (velocity
+// scaled, Skillen) is kept for experiments (SolverOptions), 0 by default. Measured (cases/
+// sloshing-free-decay, l0 = 0.01 m, "min" gradient): B = 0.02 bounds the kinetic-energy noise of
+// a sloshing tank ~10x lower than without shifting. Evaluated Jacobi-style
+// (all shifts from the same positions), so the result does not depend on the thread count.
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "fluid/kernel.hpp"
+#include "fluid/neighbor_search.hpp"
+#include "fluid/particles.hpp"
+
+namespace fsi::fluid {
+
+struct ShiftingParams {
+  double coefficient = 0.0;  ///< A (velocity-scaled part; 0 = off)
+  double max_l0 = 0.2;       ///< cap of one step's shift [l0]
+  double fixed = 0.0;        ///< B: D_i += B l0^2 (a velocity-independent part)
+};
+
+/// Shifts the fluid particles of P in place; `dr` is scratch. `n` and `surface` are of the
+/// positions x (the number density and flags of this step), `beta` the surface candidate
+/// threshold n < beta n0.
+inline void apply_shifting(Particles& P, const NeighborList& nl, const Kernel& w, double n0, double l0, double dt,
+                           double beta, const ShiftingParams& sp, std::vector<Vec2>& dr) {
+  if (sp.coefficient <= 0.0 && sp.fixed <= 0.0) return;
+  const int np = P.size();
+  dr.assign(P.x.size(), Vec2::Zero());
+  const double re2 = w.radius() * w.radius();
+  const double cap = sp.max_l0 * l0;
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < np; ++i) {
+    if (P.kind[i] != Kind::Fluid) continue;
+    Vec2 g = Vec2::Zero();
+    for (int k = nl.begin(i); k < nl.end(i); ++k) {
+      const int j = nl.at(k);
+      const Vec2 r = P.x[j] - P.x[i];
+      const double r2 = r.squaredNorm();
+      if (r2 >= re2 || r2 == 0.0) continue;
+      g += (w(std::sqrt(r2)) / r2) * r;
+    }
+    g *= 2.0 / n0;
+    Vec2 d = -(sp.coefficient * l0 * P.v[i].norm() * dt + sp.fixed * l0 * l0) * g;
+    if ((P.surface[i] || P.n[i] < beta * n0) && g.squaredNorm() > 0.0) {
+      const Vec2 ns = -g.normalized();
+      d -= d.dot(ns) * ns;
+    }
+    const double len = d.norm();
+    if (len > cap) d *= cap / len;
+    dr[i] = d;
+  }
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < np; ++i)
+    if (P.kind[i] == Kind::Fluid) P.x[i] += dr[i];
+}
+
+}  // namespace fsi::fluid

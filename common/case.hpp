@@ -48,10 +48,10 @@ struct FluidParams {
   double gamma = 0.01;                       ///< fluid.gamma [-] mixed source term weight
   double surface_beta = 0.97;                ///< fluid.surface_beta [-] n < beta n0 -> surface candidate
   double surface_asymmetry = 0.2;            ///< fluid.surface_asymmetry [l0] |F| threshold
-  std::string pressure_gradient = "difference"; ///< "difference" | "min" | "sum" (fluid/gradient_model.hpp)
+  std::string pressure_gradient = "min";     ///< "min" | "sum" | "difference" (fluid/gradient_model.hpp)
   double collision_coefficient = 0.2;        ///< fluid.collision_coefficient [-] (0 = off)
   double collision_distance = 0.8;           ///< fluid.collision_distance [l0]
-  double shifting = 0.0;                     ///< fluid.shifting [-] particle shifting D = shifting l0^2 (0 = off)
+  double shifting = 0.02;                    ///< fluid.shifting [-] particle shifting D = shifting l0^2 (0 = off)
   double ppe_tolerance = 1e-8;               ///< fluid.ppe_tolerance [-] relative residual
   int ppe_max_iterations = 2000;             ///< fluid.ppe_max_iterations
   std::string ppe_preconditioner = "diagonal"; ///< "diagonal" | "ichol" | "none"

@@ -11,7 +11,8 @@
 //                                                                      pressure_poisson.hpp)
 //   4. PPE solve (warm start), dummy pressure = parent wall pressure + rho g.(x_d - x_w)
 //   5. correction: u^{n+1} = u* - dt/rho grad p, x^{n+1} = x* + dt (u^{n+1} - u*) (gradient_model.hpp)
-//   6. probes sampled; guard (NaN/Inf, domain) checked               (probes.hpp)
+//   6. particle shifting of the fluid, fluid.shifting                (particle_shifting.hpp)
+//   7. probes sampled; guard (NaN/Inf, domain) checked               (probes.hpp)
 // Each phase is timed (PhaseTimers). With a fixed thread count the result is bitwise
 // reproducible run to run (static schedules, per-particle writes, fixed summation order).
 

@@ -17,8 +17,12 @@ using namespace fsi::fluid;
 // l0 = 0.004 after 1 s settling; at l0 = h/20 the wall-layer offset alone is l0/(2h) = 2.5 %).
 // With Neumann dummies, the hydrostatic ghost, the renormalised "difference" gradient and the
 // compression-only density term the run stays still (max speed ~3e-4 m/s, probe within 0.01 %).
+// (The default "min" gradient with shifting, stable in moving water, jitters more: std 5.9 %,
+// max speed 0.07 m/s here; its still-water figures are measured at l0 = 0.004 by ./fsi validate.)
 TEST(Hydrostatic, ShortRunMatchesRhoGH) {
   fsi::Case c = test::hydrostatic(0.005, 0.2, 0.15, 0.1, 2e-4);
+  c.fluid->pressure_gradient = "difference";
+  c.fluid->shifting = 0.0;
   const HydrostaticResult r = check_hydrostatic(c, "bottom", 0.5, 0.5);
   std::printf("%s\n", r.report().c_str());
   EXPECT_NEAR(r.mean_pa, r.expected_pa, 0.03 * r.expected_pa);

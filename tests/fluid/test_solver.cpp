@@ -95,3 +95,29 @@ TEST(Solver, RejectsUnknownModelNames) {
   c.fluid->ppe_preconditioner = "amg";
   EXPECT_THROW(MpsSolver{c}, fsi::Error);
 }
+
+// Moving water must not gain energy (the failure of the session-1 default, which blew up within
+// half a sloshing period): a 0.3 m tank, water 0.12 m, l0 = 0.01 m, rolled for one smooth period
+// at the linear first-mode frequency omega1 = sqrt(g k tanh(k h)), k = pi/L (9.31 rad/s), then
+// free. Physical sloshing only decays, so the kinetic-energy peaks of the last third of the free
+// phase must stay below those of its first third (fluid/validation.hpp check_free_decay); the
+// frequency of the wall elevation within 5 % of linear theory (the issue's 2 % is for the
+// paper's tank at l0 = 0.01 and finer; here the tank is 30 particles wide).
+// DISABLED: it fails with the current default (measured 2026-12-12: kinetic energy 24.8 J/m, the
+// water boils; 138 s). It is the target of the next fluid session (issue 3); enable it then
+// (--gtest_also_run_disabled_tests runs it now).
+TEST(MovingWater, DISABLED_FreeSloshingGainsNoEnergy) {
+  fsi::Case c = test::hydrostatic(0.01, 0.3, 0.25, 0.12, 2e-4);
+  const double k = M_PI / 0.3, w1 = std::sqrt(9.81 * k * std::tanh(k * 0.12));
+  c.motion.kind = "roll";
+  c.motion.amplitude_deg = 1.0;
+  c.motion.omega_rad_s = w1;
+  c.motion.pivot = fsi::Vec2(0.15, 0.0);
+  c.motion.ramp_s = M_PI / w1;
+  c.motion.duration_s = 2.0 * M_PI / w1;
+  c.time.end_s = c.motion.duration_s + 4.0 * 2.0 * M_PI / w1;
+  const FreeDecayResult r = check_free_decay(c);
+  std::printf("%s\n", r.report().c_str());
+  EXPECT_LE(r.late_kinetic_j_m, r.early_kinetic_j_m);
+  EXPECT_NEAR(r.omega_rad_s, r.omega_lin_rad_s, 0.05 * r.omega_lin_rad_s);
+}

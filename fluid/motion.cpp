@@ -30,14 +30,17 @@ void TankMotion::envelope(double t, double& f, double& df) const {
     return;
   }
   if (ramp_ <= 0.0) return;
-  if (t < ramp_) {  // ramp up
-    f = 0.5 * (1.0 - std::cos(M_PI * t / ramp_));
-    df = 0.5 * M_PI / ramp_ * std::sin(M_PI * t / ramp_);
-  } else if (duration_ > 0.0 && t > duration_ - ramp_) {  // ramp down to rest
-    const double s = duration_ - t;
-    f = 0.5 * (1.0 - std::cos(M_PI * s / ramp_));
-    df = -0.5 * M_PI / ramp_ * std::sin(M_PI * s / ramp_);
-  }
+  // Ramp up over [0, ramp], mirrored ramp down over [D - ramp, D]: f = 0.5 (1 - cos(pi s / ramp))
+  // with s the time since the start (up) or until the end (down).
+  double s = 0.0, sign = 1.0;
+  if (t < ramp_)
+    s = t;
+  else if (duration_ > 0.0 && t > duration_ - ramp_)
+    s = duration_ - t, sign = -1.0;
+  else
+    return;
+  f = 0.5 * (1.0 - std::cos(M_PI * s / ramp_));
+  df = sign * 0.5 * M_PI / ramp_ * std::sin(M_PI * s / ramp_);
 }
 
 double TankMotion::angle(double t) const {

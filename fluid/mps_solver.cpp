@@ -42,6 +42,8 @@ MpsSolver::MpsSolver(const Case& c, const SolverOptions& opt) : opt_(opt) {
   grad_.set_corrected(opt_.gradient_correction);
   sp_ = SurfaceParams{fp_.surface_beta, opt_.surface_beta_low, fp_.surface_asymmetry};
   cp_ = CollisionParams{fp_.collision_coefficient, fp_.collision_distance * l0_};
+  shift_.coefficient = opt_.shifting_coefficient;
+  shift_.fixed = fp_.shifting;
   PpeParams pp;
   pp.dummy_hydrostatic = opt_.ppe_dummy_hydrostatic;
   pp.density = rho_;
@@ -245,7 +247,7 @@ void MpsSolver::step() {
   timers_.ppe_solve += seconds_since(t0);
   t0 = Clock::now();
   correct();
-  apply_shifting(P_, nl_, w_n_, n0_, l0_, dt_, fp_.surface_beta, ShiftingParams{opt_.shifting_coefficient, 0.2, fp_.shifting}, dr_);
+  apply_shifting(P_, nl_, w_n_, n0_, l0_, dt_, fp_.surface_beta, shift_, dr_);
   ++step_;
   if (opt_.record_probes)
     for (std::size_t k = 0; k < probes_.size(); ++k) {

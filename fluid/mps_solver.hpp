@@ -143,6 +143,7 @@ private:
   GradientModel grad_;
   SurfaceParams sp_;
   CollisionParams cp_;
+  ShiftingParams shift_;
   PressurePoisson ppe_;
   NeighborList nl_;
   std::vector<std::uint8_t> has_list_;

@@ -32,9 +32,9 @@ struct ShiftingParams {
   double fixed = 0.0;        ///< B: D_i += B l0^2 (a velocity-independent part)
 };
 
-/// Shifts the fluid particles of P in place; `dr` is scratch. `n` and `surface` are of the
-/// positions x (the number density and flags of this step), `beta` the surface candidate
-/// threshold n < beta n0.
+/// Shifts the fluid particles of P in place; `dr` is scratch. Reads P.n and P.surface (the
+/// number density and flags of this step's PPE), `beta` the surface candidate threshold
+/// n < beta n0.
 inline void apply_shifting(Particles& P, const NeighborList& nl, const Kernel& w, double n0, double l0, double dt,
                            double beta, const ShiftingParams& sp, std::vector<Vec2>& dr) {
   if (sp.coefficient <= 0.0 && sp.fixed <= 0.0) return;

@@ -110,7 +110,7 @@ int main(int argc, char** argv) {
           int im = -1;
           for (int i = 0; i < P.size(); ++i) {
             if (P.kind[i] != Kind::Fluid) continue;
-            ke += 0.5 * 1000 * l0 * l0 * P.v[i].squaredNorm();
+            ke += 0.5 * c.fluid->density_kg_m3 * l0 * l0 * P.v[i].squaredNorm();
             if (P.v[i].norm() > vmax) vmax = P.v[i].norm(), im = i;
           }
           std::printf("t=%.4f KE=%.4f vmax=%.4f at (%.4f, %.4f) surf=%d n/n0=%.3f p=%.1f it=%d\n", m.time(), ke, vmax,

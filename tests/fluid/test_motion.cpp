@@ -44,6 +44,30 @@ TEST(Motion, RampStartsAtRest) {
   EXPECT_NEAR(tm.angle(2.0), 4.0 * M_PI / 180.0 * std::sin(5.38 * 2.0), 1e-15);
 }
 
+// motion.duration: the mirrored ramp brings the tank to rest at D (angle and rate 0 there and
+// after), and the rate is the derivative of the angle inside the ramp-down (central difference,
+// O(h^2) ~ 1e-9 relative here).
+TEST(Motion, DurationRampsDownToRest) {
+  fsi::MotionParams m;
+  m.kind = "roll";
+  m.amplitude_deg = 2.0;
+  m.omega_rad_s = 5.38;
+  m.ramp_s = 0.5;
+  m.duration_s = 1.2;
+  const TankMotion tm(m);
+  EXPECT_NEAR(tm.angle(1.2 - 1e-9), 0.0, 1e-12);
+  EXPECT_NEAR(tm.rate(1.2 - 1e-9), 0.0, 1e-9);
+  EXPECT_EQ(tm.angle(1.5), 0.0);
+  EXPECT_EQ(tm.rate(1.5), 0.0);
+  const double h = 1e-6;
+  for (double t : {0.75, 0.9, 1.1}) {
+    const double fd = (tm.angle(t + h) - tm.angle(t - h)) / (2 * h);
+    EXPECT_NEAR(tm.rate(t), fd, 1e-6 * std::abs(fd) + 1e-9) << "t = " << t;
+  }
+  m.duration_s = 0.8;  // shorter than two ramps
+  EXPECT_THROW(TankMotion{m}, fsi::Error);
+}
+
 TEST(Motion, ExternalHookComposesWithRoll) {
   fsi::MotionParams m;
   m.kind = "roll";

@@ -6,6 +6,7 @@ add_library(fsi_fluid
   particle_generation.cpp
   free_surface.cpp
   pressure_poisson.cpp
+  ppe_preconditioner.cpp
   motion.cpp
   probes.cpp
   mps_solver.cpp

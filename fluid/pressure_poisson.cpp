@@ -3,6 +3,7 @@
 #include <Eigen/IterativeLinearSolvers>
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "common/error.hpp"
 
@@ -12,7 +13,9 @@ Preconditioner preconditioner_from_name(const std::string& s) {
   if (s == "none") return Preconditioner::None;
   if (s == "diagonal") return Preconditioner::Diagonal;
   if (s == "ichol") return Preconditioner::IncompleteCholesky;
-  FSI_FAIL("fluid.ppe_preconditioner: unknown preconditioner '" << s << "'. Valid choices are: diagonal, ichol, none");
+  if (s == "twolevel") return Preconditioner::TwoLevel;
+  FSI_FAIL("fluid.ppe_preconditioner: unknown preconditioner '" << s
+                                                                << "'. Valid choices are: diagonal, twolevel, ichol, none");
 }
 
 const char* to_string(Preconditioner p) {
@@ -20,6 +23,7 @@ const char* to_string(Preconditioner p) {
     case Preconditioner::None: return "none";
     case Preconditioner::Diagonal: return "diagonal";
     case Preconditioner::IncompleteCholesky: return "ichol";
+    case Preconditioner::TwoLevel: return "twolevel";
   }
   return "?";
 }
@@ -151,15 +155,25 @@ void PressurePoisson::assemble(const Particles& P, const std::vector<Vec2>& x, c
     for (int k = outer[r]; k < outer[r + 1]; ++k) val[k] = inner[k] == r ? 1.0 : 0.0;
     b_[r] = 0.0;
   }
+
+  if (prm_.preconditioner == Preconditioner::TwoLevel) {
+    std::vector<Eigen::Vector2d> xu(static_cast<std::size_t>(nu));
+    for (int r = 0; r < nu; ++r) xu[r] = x[particle_of_[r]];
+    aggregates_ = cell_aggregates(xu, twolevel_cell());
+  }
 }
 
 namespace {
 template <class Pre>
 void run_cg(const PressurePoisson::Matrix& A, const Eigen::VectorXd& b, Eigen::VectorXd& x, const PpeParams& prm,
-            PpeStats& st) {
+            PpeStats& st, const Aggregates* agg = nullptr) {
   Eigen::ConjugateGradient<PressurePoisson::Matrix, Eigen::Lower | Eigen::Upper, Pre> cg;
   cg.setTolerance(prm.tolerance);
   cg.setMaxIterations(prm.max_iterations);
+  if constexpr (std::is_same_v<Pre, TwoLevelPreconditioner>) {
+    cg.preconditioner().set_aggregates(*agg);
+    st.coarse_unknowns = agg->count;
+  }
   cg.compute(A);
   FSI_CHECK(cg.info() == Eigen::Success, "PPE preconditioner setup failed");
   x = cg.solveWithGuess(b, x);
@@ -183,6 +197,7 @@ PpeStats PressurePoisson::solve(const Particles& P, const std::vector<std::uint8
       case Preconditioner::IncompleteCholesky:
         run_cg<Eigen::IncompleteCholesky<double, Eigen::Lower, Eigen::AMDOrdering<int>>>(A_, b_, sol_, prm_, st);
         break;
+      case Preconditioner::TwoLevel: run_cg<TwoLevelPreconditioner>(A_, b_, sol_, prm_, st, &aggregates_); break;
     }
   }
   const int np = P.size();
@@ -192,9 +207,14 @@ PpeStats PressurePoisson::solve(const Particles& P, const std::vector<std::uint8
   return st;
 }
 
+double PressurePoisson::twolevel_cell() const {
+  return prm_.twolevel_cell * lap_.kernel().radius();
+}
+
 std::size_t PressurePoisson::memory_bytes() const {
   return static_cast<std::size_t>(A_.nonZeros()) * (sizeof(double) + sizeof(int)) +
-         (row_of_.capacity() + particle_of_.capacity() + row_count_.capacity()) * sizeof(int) +
+         (row_of_.capacity() + particle_of_.capacity() + row_count_.capacity() + aggregates_.of.capacity()) *
+             sizeof(int) +
          static_cast<std::size_t>(b_.size() + sol_.size()) * sizeof(double) * 6;
 }
 

@@ -47,18 +47,20 @@
 //
 // Solver: Eigen ConjugateGradient (multithreaded row-major SpMV), warm-started from the
 // previous pressure, relative residual |r|/|b| < fluid.ppe_tolerance. Preconditioner by name
-// (fluid.ppe_preconditioner): "diagonal" (Jacobi), "ichol" (Eigen IncompleteCholesky, rebuilt each
-// step), "none". See fluid/README.md for the measured costs.
+// (fluid.ppe_preconditioner): "diagonal" (Jacobi), "twolevel" (Jacobi plus an aggregation coarse
+// level over square cells of the unknowns' positions, ppe_preconditioner.hpp), "ichol" (Eigen
+// IncompleteCholesky, rebuilt each step), "none". See fluid/README.md for the measured costs.
 
 #include <Eigen/Sparse>
 #include <string>
 #include <vector>
 
 #include "fluid/laplacian_model.hpp"
+#include "fluid/ppe_preconditioner.hpp"
 
 namespace fsi::fluid {
 
-enum class Preconditioner { None, Diagonal, IncompleteCholesky };
+enum class Preconditioner { None, Diagonal, IncompleteCholesky, TwoLevel };
 Preconditioner preconditioner_from_name(const std::string& s);
 const char* to_string(Preconditioner p);
 
@@ -80,7 +82,10 @@ struct PpeParams {
   bool air_deficit = true;
   double tolerance = 1e-8;
   int max_iterations = 2000;
-  Preconditioner preconditioner = Preconditioner::Diagonal;
+  Preconditioner preconditioner = Preconditioner::TwoLevel;
+  /// "twolevel": side of the aggregate cells in Laplacian radii re (1.29 re = 4 l0 at the default
+  /// fluid.re_laplacian = 3.1; 3-6 l0 measured equally fast, see ppe_preconditioner.hpp).
+  double twolevel_cell = 1.29;
 };
 
 struct PpeStats {
@@ -89,6 +94,7 @@ struct PpeStats {
   int iterations = 0;
   double relative_residual = 0.0;
   int isolated = 0;  ///< unknowns in groups without a free-surface neighbour, set to 0
+  int coarse_unknowns = 0;  ///< "twolevel": aggregates (occupied cells)
 };
 
 class PressurePoisson {
@@ -115,6 +121,7 @@ public:
   std::size_t memory_bytes() const;
 
 private:
+  double twolevel_cell() const;  ///< [m]
   LaplacianModel lap_;
   PpeParams prm_;
   Matrix A_;
@@ -123,6 +130,7 @@ private:
   std::vector<int> row_count_;
   std::vector<std::uint8_t> touches_surface_;
   int isolated_ = 0;
+  Aggregates aggregates_;  ///< "twolevel": unknown -> cell
 };
 
 }  // namespace fsi::fluid

@@ -11,23 +11,44 @@
 
 using namespace fsi::fluid;
 
+namespace {
+// Still water of depth h in a W x H tank at rest: particles, neighbours (Laplacian radius
+// 3.1 l0), free surface, and a PPE assembled with source 1 everywhere (a smooth solution, the
+// hard case for Jacobi).
+struct StillTank {
+  double l0;
+  Particles P;
+  NeighborList nl;
+  std::vector<std::uint8_t> surface;
+  std::vector<double> source;
+  LaplacianModel lap;
+
+  StillTank(double l0_, double W, double H, double h) : l0(l0_) {
+    const fsi::Case c = test::hydrostatic(l0, W, H, h);
+    P = generate_particles(c);
+    const Kernel wn(KernelKind::NonSingular, 2.1 * l0), wl(KernelKind::NonSingular, 3.1 * l0);
+    std::vector<std::uint8_t> has(P.x.size());
+    for (int i = 0; i < P.size(); ++i) has[i] = P.kind[i] != Kind::Dummy;
+    nl.build(P.x, has, 3.2 * l0);
+    std::vector<double> n;
+    source.assign(P.x.size(), 1.0);
+    number_density(P.x, nl, wn, has, n);
+    detect_free_surface(P, P.x, nl, wn, lattice_constants(wn, l0).n0, l0, SurfaceParams{}, n, surface);
+    lap = LaplacianModel(wl, lattice_constants(wl, l0));
+  }
+  PressurePoisson assemble(const PpeParams& prm) const {
+    PressurePoisson ppe(lap, prm);
+    ppe.assemble(P, P.x, nl, surface, source);
+    return ppe;
+  }
+};
+}  // namespace
+
 // The assembled matrix is symmetric, with a positive diagonal that dominates its row
 // (an M-matrix; strictly dominant in rows next to the free surface).
 TEST(PressurePoisson, MatrixIsSymmetricDiagonallyDominant) {
-  const double l0 = 0.01;
-  fsi::Case c = test::hydrostatic(l0, 0.2, 0.2, 0.1);
-  const Particles P = generate_particles(c);
-  const Kernel wn(KernelKind::NonSingular, 2.1 * l0), wl(KernelKind::NonSingular, 3.1 * l0);
-  std::vector<std::uint8_t> has(P.x.size());
-  for (int i = 0; i < P.size(); ++i) has[i] = P.kind[i] != Kind::Dummy;
-  NeighborList nl;
-  nl.build(P.x, has, 3.2 * l0);
-  std::vector<double> n, src(P.x.size(), 1.0);
-  number_density(P.x, nl, wn, has, n);
-  std::vector<std::uint8_t> s;
-  detect_free_surface(P, P.x, nl, wn, lattice_constants(wn, l0).n0, l0, SurfaceParams{}, n, s);
-  PressurePoisson ppe(LaplacianModel(wl, lattice_constants(wl, l0)), PpeParams{});
-  ppe.assemble(P, P.x, nl, s, src);
+  const StillTank t(0.01, 0.2, 0.2, 0.1);
+  const PressurePoisson ppe = t.assemble(PpeParams{});
   const Eigen::SparseMatrix<double> A = ppe.matrix();
   const Eigen::SparseMatrix<double> At = A.transpose();
   EXPECT_LT((A - At).norm(), 1e-12 * A.norm());
@@ -47,7 +68,7 @@ TEST(PressurePoisson, MatrixIsSymmetricDiagonallyDominant) {
 // KNOWN FAILURE (disabled): the one-step pressure is 13-15 % low near the bottom and negative
 // in the second row below the surface; see fluid/README.md "Status".
 TEST(PressurePoisson, StillColumnOneStep) {
-  for (const char* pre : {"diagonal", "ichol", "none"}) {
+  for (const char* pre : {"diagonal", "twolevel", "ichol", "none"}) {
     const double l0 = 0.0025, h = 0.1;
     fsi::Case c = test::hydrostatic(l0, 0.1, 0.15, h);
     c.fluid->ppe_preconditioner = pre;
@@ -66,4 +87,68 @@ TEST(PressurePoisson, StillColumnOneStep) {
     EXPECT_GT(s.last_ppe().iterations, 0);
     EXPECT_LT(s.last_ppe().relative_residual, c.fluid->ppe_tolerance) << pre;
   }
+}
+
+// Aggregates are the occupied square cells, numbered row by row (the dense grid of cells, and
+// the sorted cells when the particles are spread far apart).
+TEST(PressurePoisson, CellAggregates) {
+  std::vector<Eigen::Vector2d> x{{0.0, 0.0}, {0.9, 0.1}, {1.1, 0.0}, {0.2, 2.5}, {1.5, 0.99}};
+  const Aggregates a = cell_aggregates(x, 1.0);
+  EXPECT_EQ(a.count, 3);
+  EXPECT_EQ(a.of, (std::vector<int>{0, 0, 1, 2, 1}));
+  x.emplace_back(1e5, 0.5);
+  const Aggregates b = cell_aggregates(x, 1.0);
+  EXPECT_EQ(b.count, 4);
+  EXPECT_EQ(b.of, (std::vector<int>{0, 0, 1, 3, 1, 2}));
+}
+
+// "twolevel" (Jacobi + aggregation coarse level) on the PPE of a still 0.9 m x 0.356 m tank at
+// l0 = 0.005 m (~13000 unknowns), solver tolerance 1e-10 (relative residual |r|/|b|): the same
+// solution as "diagonal" and as the direct (LDL^T) solution to 1e-9 relative (measured ~3e-12;
+// the residual bound allows cond(A) x 1e-10), in under half the CG iterations (measured 214 ->
+// 35). The preconditioner itself is symmetric: u.(M^-1 v) = v.(M^-1 u), and positive.
+TEST(PressurePoisson, TwoLevelMatchesDiagonalInFewerIterations) {
+  const StillTank t(0.005, 0.9, 0.5, 0.356);
+  PpeParams prm;
+  prm.tolerance = 1e-10;
+  prm.preconditioner = Preconditioner::Diagonal;
+  PressurePoisson diag = t.assemble(prm);
+  prm.preconditioner = Preconditioner::TwoLevel;
+  PressurePoisson two = t.assemble(prm);
+  std::vector<double> pd(t.P.x.size(), 0.0), pt(t.P.x.size(), 0.0);
+  const PpeStats sd = diag.solve(t.P, t.surface, pd);
+  const PpeStats st = two.solve(t.P, t.surface, pt);
+  std::printf("unknowns %d, coarse %d: iterations diagonal %d, twolevel %d\n", st.unknowns, st.coarse_unknowns,
+              sd.iterations, st.iterations);
+  ASSERT_GT(st.unknowns, 10000);
+  EXPECT_GT(st.coarse_unknowns, 0);
+  EXPECT_LT(sd.relative_residual, 1e-10);
+  EXPECT_LT(st.relative_residual, 1e-10);
+  EXPECT_LT(st.iterations, sd.iterations / 2);
+
+  const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> direct(Eigen::SparseMatrix<double>(two.matrix()));
+  ASSERT_EQ(direct.info(), Eigen::Success);
+  const Eigen::VectorXd exact = direct.solve(two.rhs());
+  Eigen::VectorXd xd(exact.size()), xt(exact.size());
+  for (int i = 0; i < t.P.size(); ++i)
+    if (const int r = two.unknown_of()[i]; r >= 0) xd[r] = pd[i], xt[r] = pt[i];
+  std::printf("relative difference twolevel-diagonal %.2e, twolevel-direct %.2e, diagonal-direct %.2e\n",
+              (xt - xd).norm() / xd.norm(), (xt - exact).norm() / exact.norm(), (xd - exact).norm() / exact.norm());
+  EXPECT_LT((xt - xd).norm(), 1e-9 * xd.norm());
+  EXPECT_LT((xt - exact).norm(), 1e-9 * exact.norm());
+  EXPECT_LT((xd - exact).norm(), 1e-9 * exact.norm());
+
+  std::vector<Eigen::Vector2d> xu(exact.size());
+  for (int i = 0; i < t.P.size(); ++i)
+    if (const int r = two.unknown_of()[i]; r >= 0) xu[r] = t.P.x[i];
+  const Aggregates a = cell_aggregates(xu, 4 * t.l0);
+  TwoLevelPreconditioner M;
+  M.set_aggregates(a);
+  M.compute(two.matrix());
+  ASSERT_EQ(M.info(), Eigen::Success);
+  EXPECT_EQ(M.coarse_size(), a.count);
+  const Eigen::VectorXd u = Eigen::VectorXd::Random(exact.size()), v = Eigen::VectorXd::Random(exact.size());
+  const Eigen::VectorXd Mu = M.solve(u), Mv = M.solve(v);
+  EXPECT_NEAR(u.dot(Mv), v.dot(Mu), 1e-12 * u.norm() * Mv.norm());
+  EXPECT_GT(u.dot(Mu), 0.0);
 }

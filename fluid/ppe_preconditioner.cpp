@@ -1,0 +1,120 @@
+#include "fluid/ppe_preconditioner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+#include "common/error.hpp"
+
+namespace fsi::fluid {
+
+Aggregates cell_aggregates(const std::vector<Eigen::Vector2d>& positions, double cell) {
+  FSI_CHECK(cell > 0.0, "twolevel preconditioner: cell size must be > 0, got " << cell);
+  Aggregates a;
+  const int n = static_cast<int>(positions.size());
+  a.of.resize(static_cast<std::size_t>(n));
+  if (n == 0) return a;
+  Eigen::Vector2d lo = positions[0], hi = positions[0];
+  for (const auto& x : positions) {
+    FSI_CHECK(x.allFinite(), "twolevel preconditioner: non-finite particle position");
+    lo = lo.cwiseMin(x);
+    hi = hi.cwiseMax(x);
+  }
+  const std::int64_t nx = static_cast<std::int64_t>((hi.x() - lo.x()) / cell) + 1;
+  const std::int64_t ny = static_cast<std::int64_t>((hi.y() - lo.y()) / cell) + 1;
+  std::vector<std::int64_t> key(static_cast<std::size_t>(n));
+  for (int r = 0; r < n; ++r) {
+    const Eigen::Vector2d d = (positions[r] - lo) / cell;
+    key[r] = std::min<std::int64_t>(static_cast<std::int64_t>(d.y()), ny - 1) * nx +
+             std::min<std::int64_t>(static_cast<std::int64_t>(d.x()), nx - 1);
+  }
+  if (nx * ny <= 4 * static_cast<std::int64_t>(n) + 1024) {  // dense grid of cells, O(n)
+    std::vector<int> id(static_cast<std::size_t>(nx * ny), 0);
+    for (const std::int64_t k : key) id[k] = 1;  // occupied
+    for (int& c : id) c = c ? a.count++ : -1;
+    for (int r = 0; r < n; ++r) a.of[r] = id[key[r]];
+    return a;
+  }
+  std::vector<std::int64_t> cells(key);  // sparse (particles far apart): sorted occupied cells
+  std::sort(cells.begin(), cells.end());
+  cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+  a.count = static_cast<int>(cells.size());
+  for (int r = 0; r < n; ++r)
+    a.of[r] = static_cast<int>(std::lower_bound(cells.begin(), cells.end(), key[r]) - cells.begin());
+  return a;
+}
+
+void TwoLevelPreconditioner::factorize_csr(int n, const int* outer, const int* inner, const double* val) {
+  info_ = Eigen::Success;
+  n_ = n;
+  if (!agg_ || static_cast<int>(agg_->of.size()) != n) {
+    info_ = Eigen::InvalidInput;
+    return;
+  }
+  const std::vector<int>& of = agg_->of;
+  const int nc = agg_->count;
+
+  // Members of each aggregate (counting sort), then Ac = P^T A P one coarse row at a time (and
+  // D^-1 on the way); Ac is symmetric, so its rows are stored as the columns of the column-major
+  // matrix.
+  std::vector<int> start(static_cast<std::size_t>(nc) + 1, 0), member(static_cast<std::size_t>(n));
+  for (int r = 0; r < n; ++r) ++start[of[r] + 1];
+  for (int c = 0; c < nc; ++c) start[c + 1] += start[c];
+  {
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (int r = 0; r < n; ++r) member[fill[of[r]]++] = r;
+  }
+  std::vector<int> mark(static_cast<std::size_t>(nc), -1), slot(static_cast<std::size_t>(nc));
+  std::vector<int> couter(static_cast<std::size_t>(nc) + 1, 0), cinner;
+  std::vector<double> cval;
+  std::vector<std::pair<int, double>> row;
+  inv_diag_.setZero(n);
+  for (int c = 0; c < nc; ++c) {
+    row.clear();
+    for (int m = start[c]; m < start[c + 1]; ++m) {
+      const int r = member[m];
+      for (int k = outer[r]; k < outer[r + 1]; ++k) {
+        if (inner[k] == r) inv_diag_[r] = val[k];
+        const int j = of[inner[k]];
+        if (mark[j] != c) {
+          mark[j] = c;
+          slot[j] = static_cast<int>(row.size());
+          row.emplace_back(j, val[k]);
+        } else {
+          row[slot[j]].second += val[k];
+        }
+      }
+    }
+    std::sort(row.begin(), row.end());
+    for (const auto& [j, v] : row) {
+      cinner.push_back(j);
+      cval.push_back(v);
+    }
+    couter[c + 1] = static_cast<int>(cinner.size());
+  }
+  for (int r = 0; r < n; ++r) {
+    if (!(inv_diag_[r] > 0.0)) {
+      info_ = Eigen::NumericalIssue;
+      return;
+    }
+    inv_diag_[r] = 1.0 / inv_diag_[r];
+  }
+  coarse_.resize(nc, nc);
+  coarse_.resizeNonZeros(static_cast<Eigen::Index>(cinner.size()));
+  std::copy(couter.begin(), couter.end(), coarse_.outerIndexPtr());
+  std::copy(cinner.begin(), cinner.end(), coarse_.innerIndexPtr());
+  std::copy(cval.begin(), cval.end(), coarse_.valuePtr());
+  ldlt_.compute(coarse_);
+  info_ = ldlt_.info();
+}
+
+void TwoLevelPreconditioner::apply(const Eigen::Ref<const Eigen::VectorXd>& b, Eigen::VectorXd& z) const {
+  const std::vector<int>& of = agg_->of;
+  z = inv_diag_.cwiseProduct(b);
+  rc_.setZero(agg_->count);
+  for (int r = 0; r < n_; ++r) rc_[of[r]] += b[r];
+  ec_ = ldlt_.solve(rc_);
+  for (int r = 0; r < n_; ++r) z[r] += ec_[of[r]];
+}
+
+}  // namespace fsi::fluid

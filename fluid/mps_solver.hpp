@@ -46,6 +46,12 @@ struct PhaseTimers {
 };
 
 /// Solver settings that are not (yet) case keys; defaults documented here.
+/// The defaults are the wall and surface treatment of classic / modified MPS (MLParticle-SJTU,
+/// Zhang & Wan): wall particles in the PPE with the wall impulse in the divergence source, dummies
+/// out of the rows, the full number-density term, p := max(p, 0), no dry-wall switching. With the
+/// "sum" gradient and shifting (case defaults) this is the combination measured stable in moving
+/// water (fluid/README.md, "Scheme"). `still_water_exact()` is the session-1 treatment that keeps
+/// still water exactly still but grows an instability at the walls once the water moves.
 struct SolverOptions {
   double neighbor_skin_l0 = 0.2;   ///< extra search radius [l0]: pairs entering re within a step
   double surface_beta_low = 0.8;   ///< n < beta_low n0 -> surface regardless of asymmetry
@@ -53,23 +59,39 @@ struct SolverOptions {
   bool gradient_uses_dummies = true;  ///< dummies (parent pressure) enter the pressure gradient
   bool ppe_dummy_hydrostatic = false; ///< PpeParams::dummy_hydrostatic (pressure_poisson.hpp)
   bool ppe_air_deficit = false;    ///< PpeParams::air_deficit (pressure_poisson.hpp)
-  bool clamp_negative_pressure = false;  ///< p := max(p, 0) after the solve
-  bool gradient_correction = true;  ///< renormalised pressure gradient (gradient_model.hpp)
+  bool clamp_negative_pressure = true;  ///< p := max(p, 0) after the solve
+  bool gradient_correction = false;  ///< renormalised pressure gradient (gradient_model.hpp)
   /// Wall condition of the PPE through Neumann dummies, wall jump left out of the divergence
   /// source (pressure_poisson.hpp, "Neumann dummies"). Off: wall impulse in the source, dummies
   /// out of the rows (or hydrostatic with ppe_dummy_hydrostatic).
-  bool ppe_neumann = true;
+  bool ppe_neumann = false;
   /// Dry wall particles (free-surface wall particles without a fluid particle within 1.2 l0) and
   /// their dummies take no part in the PPE rows nor in the pressure gradient: like air.
-  bool exclude_dry_walls = true;
+  bool exclude_dry_walls = false;
   /// Number-density source term from compression only, -gamma rho/dt^2 max(n* - n0, 0)/n0: the
   /// rows just below the free surface have n* < n0 from their truncated neighbourhood, and the full
   /// term turns that into a suction (-300 Pa one row below the surface at l0 = 0.01) that pulls the
-  /// top rows down and drives a circulation at the walls.
-  bool density_compression_only = true;
-  bool ppe_hydrostatic_ghost = true;  ///< PpeParams::hydrostatic_ghost (pressure_poisson.hpp)
+  /// top rows down and drives a circulation at the walls. Off (default): the full term, which
+  /// also pulls particles back into a void; without it voids open at the walls in moving water.
+  bool density_compression_only = false;
+  bool ppe_hydrostatic_ghost = false;  ///< PpeParams::hydrostatic_ghost (pressure_poisson.hpp)
+  bool walls_by_density = true;  ///< SurfaceParams::walls_by_density (free_surface.hpp)
   bool record_probes = true;       ///< append a probe sample after every step
   double shifting_coefficient = 0.0;  ///< particle_shifting.hpp A (velocity-scaled; B is fluid.shifting)
+
+  /// Neumann dummies, hydrostatic ghost, compression-only density term, renormalised gradient,
+  /// dry walls, no clamp: with the "difference" gradient and no shifting, still water on the
+  /// lattice stays still to ~1e-4 m/s (tests/fluid/test_solver.cpp). Unstable in moving water.
+  static SolverOptions still_water_exact() {
+    SolverOptions o;
+    o.clamp_negative_pressure = false;
+    o.gradient_correction = true;
+    o.ppe_neumann = true;
+    o.exclude_dry_walls = true;
+    o.density_compression_only = true;
+    o.ppe_hydrostatic_ghost = true;
+    return o;
+  }
 };
 
 class MpsSolver {

@@ -176,8 +176,10 @@ RollResult check_rigid_roll(const Case& c, const SolverOptions& opt) {
 
 std::string FreeDecayResult::report() const {
   std::ostringstream os;
-  os << "free decay: omega1 " << omega_rad_s << " rad/s from " << crossings << " crossings (linear theory "
-     << omega_lin_rad_s << ", " << 100.0 * (omega_rad_s - omega_lin_rad_s) / omega_lin_rad_s << " %), kinetic max "
+  os << "free decay: omega1 " << omega_rad_s << " rad/s from " << crossings
+     << " crossings of the centre of mass (linear theory " << omega_lin_rad_s << ", "
+     << 100.0 * (omega_rad_s - omega_lin_rad_s) / omega_lin_rad_s << " %; wall elevation " << omega_eta_rad_s
+     << " rad/s), kinetic max "
      << max_kinetic_j_m << " J/m (initial potential " << potential_j_m << " J/m), free phase peaks early "
      << early_kinetic_j_m << " late " << late_kinetic_j_m << " J/m; " << run.ms_per_step
      << " ms/step, PPE it " << run.mean_ppe_iterations << " -> " << (pass ? "PASS" : "FAIL");
@@ -197,16 +199,20 @@ FreeDecayResult check_free_decay(const Case& c, const SolverOptions& opt) {
   const double strip = 3.0 * s.l0();
   r.run = run_steps(s, std::lround(c.time.end_s / c.time.dt_s), [&](const MpsSolver& m) {
     const Particles& P = m.particles();
-    double top = -1e300, ke = 0.0;
+    double top = -1e300, ke = 0.0, sx = 0.0;
+    int nf = 0;
     const double area = m.l0() * m.l0();
     for (int i = 0; i < P.size(); ++i) {
       if (P.kind[i] != Kind::Fluid) continue;
       ke += 0.5 * rho * area * P.v[i].squaredNorm();
       const Vec2 q = m.tank_position(i);
+      sx += q.x();
+      ++nf;
       if (q.x() < fb.min.x() + strip) top = std::max(top, q.y());
     }
     r.t.push_back(m.time());
     r.eta.push_back(top + 0.5 * m.l0() - fb.max.y());
+    r.xc.push_back(sx / std::max(1, nf));
     r.kinetic.push_back(ke);
     r.max_kinetic_j_m = std::max(r.max_kinetic_j_m, ke);
   });
@@ -224,16 +230,22 @@ FreeDecayResult check_free_decay(const Case& c, const SolverOptions& opt) {
   const double t_free = c.motion.active() ? c.motion.duration_s : 0.0;
   std::size_t i0 = 0;
   while (i0 < ns && r.t[i0] < t_free) ++i0;
-  double mean = 0.0;
-  for (std::size_t i = i0; i < ns; ++i) mean += smooth[i];
-  mean /= static_cast<double>(std::max<std::size_t>(1, ns - i0));
-  std::vector<double> up;  // upward zero crossings, linear interpolation
-  for (std::size_t i = i0 + 1; i < ns; ++i) {
-    const double a = smooth[i - 1] - mean, b = smooth[i] - mean;
-    if (a < 0.0 && b >= 0.0) up.push_back(r.t[i - 1] + (r.t[i] - r.t[i - 1]) * a / (a - b));
-  }
-  r.crossings = static_cast<int>(up.size());
-  if (up.size() >= 3) r.omega_rad_s = 2.0 * M_PI * static_cast<double>(up.size() - 1) / (up.back() - up.front());
+  // Angular frequency from the upward crossings of a signal about its free-phase mean.
+  const auto omega_of = [&](const std::vector<double>& y, int& crossings) {
+    double mean = 0.0;
+    for (std::size_t i = i0; i < ns; ++i) mean += y[i];
+    mean /= static_cast<double>(std::max<std::size_t>(1, ns - i0));
+    std::vector<double> up;  // linear interpolation between samples
+    for (std::size_t i = i0 + 1; i < ns; ++i) {
+      const double a = y[i - 1] - mean, b = y[i] - mean;
+      if (a < 0.0 && b >= 0.0) up.push_back(r.t[i - 1] + (r.t[i] - r.t[i - 1]) * a / (a - b));
+    }
+    crossings = static_cast<int>(up.size());
+    return up.size() >= 3 ? 2.0 * M_PI * static_cast<double>(up.size() - 1) / (up.back() - up.front()) : 0.0;
+  };
+  int eta_crossings = 0;
+  r.omega_eta_rad_s = omega_of(smooth, eta_crossings);
+  r.omega_rad_s = omega_of(r.xc, r.crossings);
   // No energy gain in free motion: the kinetic-energy peaks of the last third of the free phase
   // stay below those of its first third (physical sloshing only decays).
   const std::size_t third = (ns - i0) / 3;
@@ -241,7 +253,7 @@ FreeDecayResult check_free_decay(const Case& c, const SolverOptions& opt) {
   r.late_kinetic_j_m = 0.0;
   for (std::size_t i = i0; i < i0 + third; ++i) r.early_kinetic_j_m = std::max(r.early_kinetic_j_m, r.kinetic[i]);
   for (std::size_t i = ns - third; i < ns; ++i) r.late_kinetic_j_m = std::max(r.late_kinetic_j_m, r.kinetic[i]);
-  r.pass = up.size() >= 3 && std::abs(r.omega_rad_s - r.omega_lin_rad_s) <= 0.02 * r.omega_lin_rad_s &&
+  r.pass = r.crossings >= 3 && std::abs(r.omega_rad_s - r.omega_lin_rad_s) <= 0.02 * r.omega_lin_rad_s &&
            third > 0 && r.late_kinetic_j_m <= r.early_kinetic_j_m &&
            (fb.surface_slope == 0.0 || r.max_kinetic_j_m <= r.potential_j_m);
   return r;

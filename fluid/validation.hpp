@@ -82,7 +82,13 @@ RollResult check_rigid_roll(const Case& c, const SolverOptions& opt = {});
 /// the free phase (kinetic peaks of its last third <= those of its first third); from a tilt, the
 /// kinetic energy never above the potential energy of the tilt.
 struct FreeDecayResult {
-  std::vector<double> t, eta, kinetic;
+  /// eta: wall elevation (top fluid particle within 3 l0 of the left wall, tank frame);
+  /// xc: horizontal centre of mass of the fluid, tank frame [m].
+  std::vector<double> t, eta, xc, kinetic;
+  /// omega_rad_s from the upward crossings of xc (an average over every particle: free of the
+  /// surface jitter that makes the wall elevation look rectified, at twice the frequency, in a
+  /// coarse tank); omega_eta_rad_s the same from the smoothed wall elevation, for comparison.
+  double omega_eta_rad_s = 0;
   double omega_rad_s = 0, omega_lin_rad_s = 0, potential_j_m = 0, max_kinetic_j_m = 0;
   double early_kinetic_j_m = 0, late_kinetic_j_m = 0;  ///< KE peaks, first and last third of the free phase
   int crossings = 0;

@@ -43,14 +43,14 @@ int main(int argc, char** argv) {
   app.add_option("--kernel", kernel);
   app.add_option("--re-lap", re_lap);
   app.add_option("--gamma", gamma);
-  app.add_option("--opt", opts, "SolverOptions toggles: neumann, ghost, compress, corr, dry, clamp, dummygrad");
+  app.add_option("--opt", opts, "SolverOptions toggles: neumann, ghost, compress, corr, dry, clamp, dummygrad, dummyhydro, wallsn");
   app.add_option("--end", end, "decay: simulated seconds");
   app.add_option("--shift", shift, "particle shifting coefficient A (0 = off)");
   app.add_option("--excite", excite, "decay: excite by a one-period roll of this amplitude [deg] instead of a tilt");
   app.add_option("--shiftb", shiftb, "fluid.shifting B (default: the case default)");
   app.add_flag("--diag", diag, "decay: print the fastest particle every 100 steps");
   app.add_option("--slope", slope_deg, "decay: initial surface tilt [deg]");
-  app.add_option("--series", series, "decay: write t, eta, kinetic to this file");
+  app.add_option("--series", series, "decay: write t, eta, kinetic, xc to this file");
   CLI11_PARSE(app, argc, argv);
   const auto tune = [&](fsi::Case& c) {
     c.fluid->threads = threads;
@@ -82,6 +82,7 @@ int main(int argc, char** argv) {
       else if (k == "clamp") so.clamp_negative_pressure = v;
       else if (k == "dummygrad") so.gradient_uses_dummies = v;
       else if (k == "dummyhydro") so.ppe_dummy_hydrostatic = v;
+      else if (k == "wallsn") so.walls_by_density = v;
       else FSI_FAIL("--opt: unknown option '" << k << "'");
     }
     if (scene == "decay") {
@@ -123,7 +124,7 @@ int main(int argc, char** argv) {
       if (!series.empty()) {
         std::FILE* f = std::fopen(series.c_str(), "w");
         FSI_CHECK(f, "cannot write " << series);
-        for (std::size_t i = 0; i < r.t.size(); i += 10) std::fprintf(f, "%g %g %g\n", r.t[i], r.eta[i], r.kinetic[i]);
+        for (std::size_t i = 0; i < r.t.size(); i += 10) std::fprintf(f, "%g %g %g %g\n", r.t[i], r.eta[i], r.kinetic[i], r.xc[i]);
         std::fclose(f);
       }
       std::printf("%s\n", r.report().c_str());

@@ -17,8 +17,7 @@ inline WallSpec tank_outline(double W, double H) {
 
 inline FluidParams default_fluid(double l0) {
   FluidParams f;
-  f.l0_m = l0;
-  f.pressure_gradient = "difference";  // stable still water with the renormalised gradient
+  f.l0_m = l0;  // every other parameter: the case defaults (common/case.hpp)
   return f;
 }
 

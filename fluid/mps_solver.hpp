@@ -48,9 +48,10 @@ struct PhaseTimers {
 /// Solver settings that are not (yet) case keys; defaults documented here.
 /// The defaults are the wall and surface treatment of classic / modified MPS (MLParticle-SJTU,
 /// Zhang & Wan): wall particles in the PPE with the wall impulse in the divergence source, dummies
-/// out of the rows, the full number-density term, p := max(p, 0), no dry-wall switching. With the
-/// "sum" gradient and shifting (case defaults) this is the combination measured stable in moving
-/// water (fluid/README.md, "Scheme"). `still_water_exact()` is the session-1 treatment that keeps
+/// out of the rows, the full number-density term, p := max(p, 0), no dry-wall switching, and the
+/// renormalised pressure gradient. With the "sum" gradient and shifting (case defaults) this is
+/// the combination measured stable in moving water with the sloshing frequency within a few %
+/// (fluid/README.md, "Status"). `still_water_exact()` is the session-1 treatment that keeps
 /// still water exactly still but grows an instability at the walls once the water moves.
 struct SolverOptions {
   double neighbor_skin_l0 = 0.2;   ///< extra search radius [l0]: pairs entering re within a step
@@ -60,7 +61,7 @@ struct SolverOptions {
   bool ppe_dummy_hydrostatic = false; ///< PpeParams::dummy_hydrostatic (pressure_poisson.hpp)
   bool ppe_air_deficit = false;    ///< PpeParams::air_deficit (pressure_poisson.hpp)
   bool clamp_negative_pressure = true;  ///< p := max(p, 0) after the solve
-  bool gradient_correction = false;  ///< renormalised pressure gradient (gradient_model.hpp)
+  bool gradient_correction = true;  ///< renormalised pressure gradient (gradient_model.hpp)
   /// Wall condition of the PPE through Neumann dummies, wall jump left out of the divergence
   /// source (pressure_poisson.hpp, "Neumann dummies"). Off: wall impulse in the source, dummies
   /// out of the rows (or hydrostatic with ppe_dummy_hydrostatic).

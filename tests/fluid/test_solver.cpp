@@ -102,11 +102,10 @@ TEST(Solver, RejectsUnknownModelNames) {
 // smooth 1 deg period at the linear first-mode frequency omega1 = sqrt(g k tanh(k h)), k = pi/L
 // (9.35 rad/s), then free for 4 periods. Physical sloshing only decays, so the kinetic-energy
 // peaks of the last third of the free phase must stay below those of its first third
-// (fluid/validation.hpp check_free_decay; measured 2026-12-12 with the default: 0.016 -> 0.0095
-// J/m). The frequency, from the centre of mass, within 15 % of linear theory: at 12 particle rows
-// the default measures +13 % (+16 % at 18 rows in the paper's tank); a loose bound that still
-// catches a rectified (2 omega1) or noise-dominated signal. The 2 % is checked in the
-// paper's tank at l0 = 0.01 m by ./fsi validate.
+// (fluid/validation.hpp check_free_decay; measured 2026-12-12 with the default: 0.026 -> 0.020
+// J/m). The frequency, from the centre of mass, within 5 % of linear theory at these 12 particle
+// rows (measured -1.7 %; without the renormalised gradient +13 %, with the wall elevation instead
+// of the centre of mass 2 omega1). The 2 % is for the paper's tank (./fsi validate).
 TEST(MovingWater, FreeSloshingGainsNoEnergy) {
   fsi::Case c = test::hydrostatic(0.01, 0.3, 0.25, 0.12, 2e-4);
   const double k = M_PI / 0.3, w1 = std::sqrt(9.81 * k * std::tanh(k * 0.12));
@@ -120,5 +119,5 @@ TEST(MovingWater, FreeSloshingGainsNoEnergy) {
   const FreeDecayResult r = check_free_decay(c);
   std::printf("%s\n", r.report().c_str());
   EXPECT_LE(r.late_kinetic_j_m, r.early_kinetic_j_m);
-  EXPECT_NEAR(r.omega_rad_s, r.omega_lin_rad_s, 0.15 * r.omega_lin_rad_s);
+  EXPECT_NEAR(r.omega_rad_s, r.omega_lin_rad_s, 0.05 * r.omega_lin_rad_s);
 }

@@ -48,7 +48,7 @@ struct FluidParams {
   double gamma = 0.01;                       ///< fluid.gamma [-] mixed source term weight
   double surface_beta = 0.97;                ///< fluid.surface_beta [-] n < beta n0 -> surface candidate
   double surface_asymmetry = 0.2;            ///< fluid.surface_asymmetry [l0] |F| threshold
-  std::string pressure_gradient = "sum";     ///< "sum" | "min" | "difference" (fluid/gradient_model.hpp)
+  std::string pressure_gradient = "min";     ///< "min" | "sum" | "difference" (fluid/gradient_model.hpp)
   double collision_coefficient = 0.2;        ///< fluid.collision_coefficient [-] (0 = off)
   double collision_distance = 0.8;           ///< fluid.collision_distance [l0]
   double shifting = 0.02;                    ///< fluid.shifting [-] particle shifting D = shifting l0^2 (0 = off)

@@ -17,7 +17,7 @@ using namespace fsi::fluid;
 // l0 = 0.004 after 1 s settling; at l0 = h/20 the wall-layer offset alone is l0/(2h) = 2.5 %).
 // SolverOptions::still_water_exact() (Neumann dummies, hydrostatic ghost, compression-only density
 // term, dry walls) with the renormalised "difference" gradient keeps the run still (max speed
-// ~3e-4 m/s, probe within 0.01 %): a regression test of that treatment. (The default "sum"
+// ~3e-4 m/s, probe within 0.01 %): a regression test of that treatment. (The default "min"
 // scheme, stable in moving water, jitters at the free surface; its still-water figures are
 // measured at l0 = 0.004 by ./fsi validate.)
 TEST(Hydrostatic, ShortRunMatchesRhoGH) {
@@ -102,10 +102,10 @@ TEST(Solver, RejectsUnknownModelNames) {
 // smooth 1 deg period at the linear first-mode frequency omega1 = sqrt(g k tanh(k h)), k = pi/L
 // (9.35 rad/s), then free for 4 periods. Physical sloshing only decays, so the kinetic-energy
 // peaks of the last third of the free phase must stay below those of its first third
-// (fluid/validation.hpp check_free_decay; measured 2026-12-12 with the default: 0.026 -> 0.020
-// J/m). The frequency, from the centre of mass, within 5 % of linear theory at these 12 particle
-// rows (measured -1.7 %; without the renormalised gradient +13 %, with the wall elevation instead
-// of the centre of mass 2 omega1). The 2 % is for the paper's tank (./fsi validate).
+// (fluid/validation.hpp check_free_decay; measured 2026-12-12 with the default "min" gradient:
+// 0.016 -> 0.015 J/m). The frequency, from the centre of mass, within 5 % of linear theory at
+// these 12 particle rows (measured +2.9 %; "sum" with renormalisation -1.7 %, without +13 %; with
+// the wall elevation instead of the centre of mass 2 omega1). The 2 % is for the paper's tank (./fsi validate).
 TEST(MovingWater, FreeSloshingGainsNoEnergy) {
   fsi::Case c = test::hydrostatic(0.01, 0.3, 0.25, 0.12, 2e-4);
   const double k = M_PI / 0.3, w1 = std::sqrt(9.81 * k * std::tanh(k * 0.12));

@@ -9,11 +9,21 @@
 
 using namespace fsi::fluid;
 
-TEST(Motion, RollKinematics) {
+namespace {
+/// Roll of amplitude [deg] at omega [rad/s] about the origin, with optional ramp and duration [s].
+fsi::MotionParams roll(double amplitude_deg, double omega, double ramp = 0.0, double duration = 0.0) {
   fsi::MotionParams m;
   m.kind = "roll";
-  m.amplitude_deg = 4.0;
-  m.omega_rad_s = 5.38;
+  m.amplitude_deg = amplitude_deg;
+  m.omega_rad_s = omega;
+  m.ramp_s = ramp;
+  m.duration_s = duration;
+  return m;
+}
+}  // namespace
+
+TEST(Motion, RollKinematics) {
+  fsi::MotionParams m = roll(4.0, 5.38);
   m.pivot = {0.45, 0.0};
   const TankMotion tm(m);
   const double A = 4.0 * M_PI / 180.0;
@@ -34,12 +44,7 @@ TEST(Motion, RollKinematics) {
 }
 
 TEST(Motion, RampStartsAtRest) {
-  fsi::MotionParams m;
-  m.kind = "roll";
-  m.amplitude_deg = 4.0;
-  m.omega_rad_s = 5.38;
-  m.ramp_s = 1.0;
-  const TankMotion tm(m);
+  const TankMotion tm(roll(4.0, 5.38, 1.0));
   EXPECT_NEAR(tm.rate(0.0), 0.0, 1e-15);
   EXPECT_NEAR(tm.angle(2.0), 4.0 * M_PI / 180.0 * std::sin(5.38 * 2.0), 1e-15);
 }
@@ -48,12 +53,7 @@ TEST(Motion, RampStartsAtRest) {
 // after), and the rate is the derivative of the angle inside the ramp-down (central difference,
 // O(h^2) ~ 1e-9 relative here).
 TEST(Motion, DurationRampsDownToRest) {
-  fsi::MotionParams m;
-  m.kind = "roll";
-  m.amplitude_deg = 2.0;
-  m.omega_rad_s = 5.38;
-  m.ramp_s = 0.5;
-  m.duration_s = 1.2;
+  fsi::MotionParams m = roll(2.0, 5.38, 0.5, 1.2);
   const TankMotion tm(m);
   EXPECT_NEAR(tm.angle(1.2 - 1e-9), 0.0, 1e-12);
   EXPECT_NEAR(tm.rate(1.2 - 1e-9), 0.0, 1e-9);
@@ -69,22 +69,17 @@ TEST(Motion, DurationRampsDownToRest) {
 }
 
 TEST(Motion, ExternalHookComposesWithRoll) {
-  fsi::MotionParams m;
-  m.kind = "roll";
-  m.amplitude_deg = 10.0;
-  m.omega_rad_s = 1.0;
-  const TankMotion tm(m);
+  const TankMotion tm(roll(10.0, 1.0));
   Particles P;
   const int i = P.add(Kind::Wall, Vec2(1.0, 0.0));
   P.d_ext[i] = Vec2(0.0, 0.01);
   P.v_ext[i] = Vec2(0.0, 0.2);
-  const double t = 0.7, h = 1e-6;
+  const double t = 0.7;
   tm.apply(P, t);
   EXPECT_LT((tm.to_tank(P.x[i], t) - Vec2(1.0, 0.01)).norm(), 1e-14);
   const double th = tm.angle(t);
   const Vec2 expect = tm.rate(t) * Vec2(-P.x[i].y(), P.x[i].x()) + 0.2 * Vec2(-std::sin(th), std::cos(th));
   EXPECT_LT((P.v[i] - expect).norm(), 1e-14);
-  (void)h;
 }
 
 TEST(Motion, UnknownKind) {

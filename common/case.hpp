@@ -48,6 +48,7 @@ struct FluidParams {
   double gamma = 0.01;                       ///< fluid.gamma [-] mixed source term weight
   double surface_beta = 0.97;                ///< fluid.surface_beta [-] n < beta n0 -> surface candidate
   double surface_asymmetry = 0.2;            ///< fluid.surface_asymmetry [l0] |F| threshold
+  std::string wall_surface = "density";      ///< "density" | "asymmetry": free-surface test of wall particles
   std::string pressure_gradient = "min";     ///< "min" | "sum" | "difference" (fluid/gradient_model.hpp)
   double collision_coefficient = 0.2;        ///< fluid.collision_coefficient [-] (0 = off)
   double collision_distance = 0.8;           ///< fluid.collision_distance [l0]
@@ -150,6 +151,10 @@ struct StructureParams {
 struct CouplingParams {
   int k = 1;                            ///< coupling.k: fluid steps per structure step
   double timeout_s = 30.0;              ///< coupling.timeout [s]
+  /// coupling.extrapolation: how the fluid moves the structural particles within a window from
+  /// the structure's y_n, v_n, a_n (Eq. 2 of the reference paper): "velocity" y_n + v_n tau, or
+  /// "acceleration" (the paper's) y_n + v_n tau + a_n tau^2 / 2 (fluid/participant.cpp).
+  std::string extrapolation = "velocity";
 };
 
 /// [[probe]]

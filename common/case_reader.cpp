@@ -491,6 +491,7 @@ Case build_case(const toml::table& root, Context& ctx, const std::string& direct
       p.surface_beta = f.number("surface_beta", p.surface_beta, between(0.5, 1.0), "[-]");
       p.surface_asymmetry =
           f.number("surface_asymmetry", p.surface_asymmetry, between(0.0, 2.0), "[l0]");
+      p.wall_surface = f.choice("wall_surface", p.wall_surface, {"density", "asymmetry"});
       p.pressure_gradient = f.choice("pressure_gradient", p.pressure_gradient,
                                      {"min", "sum", "difference"});
       p.collision_coefficient =
@@ -597,6 +598,7 @@ Case build_case(const toml::table& root, Context& ctx, const std::string& direct
     Section s = top.table("coupling");
     c.coupling.k = static_cast<int>(s.integer("k", 1, 1, 100000));
     c.coupling.timeout_s = s.number("timeout", 30.0, positive(), "[s]");
+    c.coupling.extrapolation = s.choice("extrapolation", c.coupling.extrapolation, {"velocity", "acceleration"});
     s.finish();
   }
   top.each("probe", [&](Section& s, std::size_t i) {

@@ -10,7 +10,8 @@
 // (zero on a full lattice; about 0.34 l0 on a flat surface at re = 2.1 l0, nonsingular kernel).
 // beta = fluid.surface_beta (0.97), alpha = fluid.surface_asymmetry (0.2), beta_low = 0.8 (Zhang &
 // Wan's value; not a case key yet). Fluid and wall particles are tested; dummies never flagged.
-// Wall particles are flagged by n < beta n0 alone (walls_by_density, default on).
+// Wall particles: fluid.wall_surface = "density" (default) flags them by n < beta n0 alone;
+// "asymmetry" gives them the same two-stage test as the fluid.
 
 #include <cstdint>
 #include <vector>

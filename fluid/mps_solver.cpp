@@ -40,7 +40,7 @@ MpsSolver::MpsSolver(const Case& c, const SolverOptions& opt) : opt_(opt) {
   const Kernel w_grad(kk, fp_.re_gradient * l0_);
   grad_ = GradientModel(gradient_from_name(fp_.pressure_gradient), w_grad, lattice_constants(w_grad, l0_).n0);
   grad_.set_corrected(opt_.gradient_correction);
-  sp_ = SurfaceParams{fp_.surface_beta, opt_.surface_beta_low, fp_.surface_asymmetry, opt_.walls_by_density};
+  sp_ = SurfaceParams{fp_.surface_beta, opt_.surface_beta_low, fp_.surface_asymmetry, fp_.wall_surface == "density"};
   cp_ = CollisionParams{fp_.collision_coefficient, fp_.collision_distance * l0_};
   shift_.coefficient = opt_.shifting_coefficient;
   shift_.fixed = fp_.shifting;

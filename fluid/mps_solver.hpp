@@ -76,7 +76,6 @@ struct SolverOptions {
   /// also pulls particles back into a void; without it voids open at the walls in moving water.
   bool density_compression_only = false;
   bool ppe_hydrostatic_ghost = false;  ///< PpeParams::hydrostatic_ghost (pressure_poisson.hpp)
-  bool walls_by_density = true;  ///< SurfaceParams::walls_by_density (free_surface.hpp)
   bool record_probes = true;       ///< append a probe sample after every step
   double shifting_coefficient = 0.0;  ///< particle_shifting.hpp A (velocity-scaled; B is fluid.shifting)
 

@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
   app.add_option("--kernel", kernel);
   app.add_option("--re-lap", re_lap);
   app.add_option("--gamma", gamma);
-  app.add_option("--opt", opts, "SolverOptions toggles: neumann, ghost, compress, corr, dry, clamp, dummygrad, dummyhydro, wallsn");
+  app.add_option("--opt", opts, "SolverOptions toggles: neumann, ghost, compress, corr, dry, clamp, dummygrad, dummyhydro");
   app.add_option("--end", end, "decay: simulated seconds");
   app.add_option("--shift", shift, "particle shifting coefficient A (0 = off)");
   app.add_option("--excite", excite, "decay: excite by a one-period roll of this amplitude [deg] instead of a tilt");
@@ -82,7 +82,6 @@ int main(int argc, char** argv) {
       else if (k == "clamp") so.clamp_negative_pressure = v;
       else if (k == "dummygrad") so.gradient_uses_dummies = v;
       else if (k == "dummyhydro") so.ppe_dummy_hydrostatic = v;
-      else if (k == "wallsn") so.walls_by_density = v;
       else FSI_FAIL("--opt: unknown option '" << k << "'");
     }
     if (scene == "decay") {

@@ -54,6 +54,7 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
     out.snapshot();
     const std::size_t n = ids.size();
     std::vector<Vec2> d(n), v(n), a(n);
+    const bool with_acceleration = scene.coupling.extrapolation == "acceleration";
     std::vector<double> sum_p(n);
     for (std::uint64_t w = 0;; ++w) {
       window = w;
@@ -68,7 +69,7 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
       for (std::size_t j = 0; j < n; ++j) {
         d[j] = Vec2(adv.displacement[2 * j], adv.displacement[2 * j + 1]);
         v[j] = Vec2(adv.velocity[2 * j], adv.velocity[2 * j + 1]);
-        a[j] = Vec2(adv.acceleration[2 * j], adv.acceleration[2 * j + 1]);
+        a[j] = with_acceleration ? Vec2(adv.acceleration[2 * j], adv.acceleration[2 * j + 1]) : Vec2::Zero();
       }
       std::fill(sum_p.begin(), sum_p.end(), 0.0);
       for (long i = 0; i < welcome.k; ++i) {

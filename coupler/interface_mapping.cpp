@@ -30,7 +30,9 @@ InterfaceMapping::InterfaceMapping(const protocol::FluidHello& fluid,
     el.centre = 0.5 * (nodes_[el.a] + nodes_[el.b]);
     elements_.push_back(el);
   }
-  const double tol = fluid.depth_m + 0.5 * fluid.l0_m + 1e-9;
+  // A boundary particle lies up to depth + l0/2 off its wall line; in the corner block where two
+  // walls meet, as far beyond the beam's end too.
+  const double tol = std::sqrt(2.0) * (fluid.depth_m + 0.5 * fluid.l0_m) + 1e-9;
   const std::size_t np = fluid.count();
   std::vector<int> wetted_per_beam(s.beam_names.size(), 0);
   for (std::size_t p = 0; p < np; ++p) {

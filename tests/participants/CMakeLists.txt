@@ -1,9 +1,6 @@
 # The Python participants (python_structure.py, the FAKE fluid fake_fluid.py) and their codec
 # fsip.py. They run with Debian's /usr/bin/python3 (python3-zmq, python3-numpy, python3-h5py);
 # without those modules the tests are skipped with a message, not failed.
-set(FSI_SYSTEM_PYTHON /usr/bin/python3)
-execute_process(COMMAND ${FSI_SYSTEM_PYTHON} -c "import zmq, numpy, h5py"
-                RESULT_VARIABLE fsi_python_missing OUTPUT_QUIET ERROR_QUIET)
 if(fsi_python_missing)
   message(STATUS "tests/participants: ${FSI_SYSTEM_PYTHON} lacks zmq/numpy/h5py; skipped")
   return()

@@ -19,7 +19,7 @@ Not supported (refused with a clear error): [[joint]], [[load]], structure.gravi
 structure.solver / integrator / analysis are ignored (this program is its own solver).
 
 Writes DIR/python_structure.json at Stop: per beam, the midspan displacement along the beam's
-outward normal (final value, and mean/min/max over the windows 1..N).
+outward normal (final value, mean/min/max over the windows 1..N, and the history), and window_s.
 Exit codes: 0 after Stop, 2 after Reject, 1 on any error (after sending Failed).
 """
 
@@ -273,7 +273,9 @@ def run(args, state):
         result["beams"][b.name] = {"midspan_outward_m": float(h[-1]),
                                    "midspan_outward_mean_m": float(h.mean()),
                                    "midspan_outward_min_m": float(h.min()),
-                                   "midspan_outward_max_m": float(h.max())}
+                                   "midspan_outward_max_m": float(h.max()),
+                                   "midspan_outward_history_m": h.tolist()}
+    result["window_s"] = dt_s
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "python_structure.json").write_text(json.dumps(result, indent=2) + "\n")

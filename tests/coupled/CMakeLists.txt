@@ -1,0 +1,20 @@
+# Integration tests of the real processes (fsi-coupler, fsi-fluid, fsi-structure) on localhost:
+# the elastic tank in still water (cases/elastic-tank-hydrostatic). Needs Debian's
+# /usr/bin/python3 with python3-zmq, -numpy, -h5py (skipped with a message otherwise).
+if(fsi_python_missing)
+  message(STATUS "tests/coupled: ${FSI_SYSTEM_PYTHON} lacks zmq/numpy/h5py; skipped")
+  return()
+endif()
+
+set(script ${CMAKE_CURRENT_SOURCE_DIR}/check_elastic_tank.py)
+set(cases ${PROJECT_SOURCE_DIR}/cases)
+foreach(k 1 2 5)
+  add_test(NAME coupled.hydrostatic-k${k}
+           COMMAND ${FSI_SYSTEM_PYTHON} ${script} --bin $<TARGET_FILE_DIR:fsi-coupler> --cases ${cases}
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/hydrostatic-k${k} --k ${k} hydrostatic)
+  list(APPEND coupled_tests coupled.hydrostatic-k${k})
+endforeach()
+add_test(NAME coupled.python-structure
+         COMMAND ${FSI_SYSTEM_PYTHON} ${script} --bin $<TARGET_FILE_DIR:fsi-coupler> --cases ${cases}
+                 --work ${CMAKE_CURRENT_BINARY_DIR}/python --k 1 python)
+set_tests_properties(${coupled_tests} coupled.python-structure PROPERTIES LABELS coupled TIMEOUT 900)

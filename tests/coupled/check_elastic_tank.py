@@ -1,0 +1,98 @@
+#!/usr/bin/python3
+"""Integration tests of the real three processes on localhost: the elastic tank in still water.
+
+    check_elastic_tank.py --bin BUILD/bin --cases CASES_DIR --work DIR CHECK [--k K]
+
+CHECK is one of
+  hydrostatic  `cases/elastic-tank-hydrostatic` (fsi-coupler, fsi-fluid, fsi-structure) with
+               coupling.k = K: the left wall's mid-height deflection S1, averaged over the last
+               0.5 s of the 1 s run, is within 5 % of the same beam under the hydrostatic load
+               solved standalone by fsi-structure (`cases/lateral-wall-hydrostatic`, 4.477 mm).
+               Tolerance and reference: issue 4, acceptance (a) and (b).
+  python       the same with tests/participants/python_structure.py in place of fsi-structure
+               (structure.command): the protocol implemented outside C++ couples with the real
+               fluid and gives the same static deflection within the same 5 % (acceptance (c)).
+
+The fluid runs on one thread (OMP_NUM_THREADS=1): ctest runs two tests at once on two cores and
+OpenMP threads that outnumber the cores slow a run tenfold. Every run has a 900 s timeout.
+"""
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+PY_STRUCTURE = HERE.parent / "participants" / "python_structure.py"
+TOLERANCE = 0.05      # issue 4 (a): within 5 % of the standalone beam
+MEASURE_FROM_S = 0.5  # the wall settles in ~0.1 s with the case's damping; mean over [0.5, 1] s
+
+
+def launch(bin_dir, case, out, overrides, env=None):
+    shutil.rmtree(out, ignore_errors=True)
+    cmd = [str(bin_dir / "fsi-coupler"), "launch", str(case), "--out", str(out)]
+    for o in overrides:
+        cmd += ["--set", o]
+    p = subprocess.run(cmd, env={**os.environ, "OMP_NUM_THREADS": "1", **(env or {})},
+                       capture_output=True, text=True, timeout=900)
+    summary = json.loads((out / "summary.json").read_text()) if (out / "summary.json").exists() else {}
+    if p.returncode != 0 or summary.get("status") != "completed":
+        print(p.stdout[-3000:])
+        print(p.stderr[-3000:])
+        sys.exit(f"FAIL  {case.name} {overrides}: exit {p.returncode}, status {summary.get('status')}")
+    return summary
+
+
+def s1(out):
+    with h5py.File(out / "structure.h5") as f:
+        return f["/probes/S1/time"][:], f["/probes/S1/displacement"][:]
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--bin", required=True, type=Path)
+    ap.add_argument("--cases", required=True, type=Path)
+    ap.add_argument("--work", required=True, type=Path)
+    ap.add_argument("--k", type=int, default=1)
+    ap.add_argument("check", choices=["hydrostatic", "python"])
+    a = ap.parse_args()
+    a.work.mkdir(parents=True, exist_ok=True)
+
+    launch(a.bin, a.cases / "lateral-wall-hydrostatic" / "case.toml", a.work / "standalone", [])
+    _, d = s1(a.work / "standalone")
+    reference = float(d[-1])
+
+    overrides = [f"coupling.k={a.k}"]
+    if a.check == "python":
+        overrides.append(f'structure.command="{PY_STRUCTURE}"')
+    out = a.work / f"coupled-{a.check}-k{a.k}"
+    summary = launch(a.bin, a.cases / "elastic-tank-hydrostatic" / "case.toml", out, overrides)
+    if a.check == "python":
+        t, d = summary_free_s1(out)
+    else:
+        t, d = s1(out)
+    m = t >= MEASURE_FROM_S
+    mean = float(d[m].mean())
+    ratio = mean / reference
+    ok = abs(ratio - 1.0) <= TOLERANCE
+    print(f"{'ok  ' if ok else 'FAIL'}  {a.check} k = {a.k}: S1 mean over t >= {MEASURE_FROM_S} s "
+          f"{mean * 1e3:.3f} mm (std {d[m].std() * 1e3:.3f} mm), standalone {reference * 1e3:.3f} mm, "
+          f"ratio {ratio:.4f} (tolerance {TOLERANCE:.0%}); wall {summary.get('wall_time_s', 0):.1f} s")
+    return 0 if ok else 1
+
+
+def summary_free_s1(out):
+    """S1 of python_structure.py: the midspan history it writes to python_structure.json."""
+    doc = json.loads((out / "python_structure.json").read_text())
+    d = np.asarray(doc["beams"]["left"]["midspan_outward_history_m"])
+    return doc["window_s"] * np.arange(1, d.size + 1), d
+
+
+if __name__ == "__main__":
+    sys.exit(main())

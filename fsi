@@ -21,7 +21,7 @@ usage: ./fsi <command> [options]
   test [--sanitize]                                build and run the test suite
   plot RESULTS_DIR                                 redraw the plots of a run
   bench [fluid|structure|coupling|all] [options]   speed figures (medians, with the machine)
-  validate [structure|fluid|coupling|all]          long validation runs against references
+  validate [structure|fluid|...|coupling-roll|all] long validation runs against references
 USAGE
 }
 

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""./fsi validate [structure|fluid|coupling|all] [--quick] [--out DIR]
+"""./fsi validate [structure|fluid|fluid-roll|coupling|coupling-roll|all] [--out DIR]
 
 Long validation runs against analytic and published values (not CI): each runs real scenes
 through ./fsi's launcher, reads the HDF5 results and prints one PASS/FAIL line per check with the
@@ -184,10 +184,20 @@ def coupling(args):
               f"{1e3 * settled:.3f} mm vs standalone {1e3 * static:.3f} mm (5 %)")
 
 
+def coupling_roll(args):
+    """The paper's ten roll periods of the elastic tank at l0 = 0.004 m (hours on 2 cores)."""
+    out = os.path.join(args.out, "elastic-tank-roll")
+    if launch("cases/elastic-tank-roll", out, ["time.end=11.68", "time.output_interval=0.05"]) != 0:
+        check("coupling elastic roll", False, "the run failed")
+        return
+    rc = subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "post", "elastic_roll.py"), out]).returncode
+    check("coupling elastic roll spectra", rc == 0, "post/elastic_roll.py (S1 at the excitation, S2 near roof f1)")
+
+
 def main():
     ap = argparse.ArgumentParser(prog="./fsi validate")
     ap.add_argument("what", nargs="?", default="all",
-                    choices=["structure", "fluid", "fluid-roll", "coupling", "all"])
+                    choices=["structure", "fluid", "fluid-roll", "coupling", "coupling-roll", "all"])
     ap.add_argument("--out", default=os.path.join(ROOT, "results", "validate"))
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
@@ -201,6 +211,8 @@ def main():
         fluid_roll(args)
     if args.what in ("coupling", "all"):
         coupling(args)
+    if args.what in ("coupling-roll", "all"):
+        coupling_roll(args)
     print(f"{len(failures)} failed" + (": " + ", ".join(failures) if failures else ""))
     sys.exit(1 if failures else 0)
 

@@ -122,15 +122,21 @@ def bench_coupling(args, workdir, lines):
     lines.append("## Coupling: elastic tank (`cases/elastic-tank-roll`), l0 = 0.004 m, k = 1\n")
     steps = args.steps
     base = [f"time.end={steps * 1e-4:.6g}", f"time.output_interval={steps * 1e-4:.6g}", "fluid.threads=2"]
-    coupled = [run("cases/elastic-tank-roll", base, workdir) for _ in range(args.repeat)]
-    # The same fluid with the elastic walls rigid: rigid-tank-roll has the same geometry.
-    alone = [run("cases/rigid-tank-roll", base, workdir) for _ in range(args.repeat)]
+    # The same fluid with the elastic walls rigid: rigid-tank-roll has the same geometry. The two
+    # alternate, so that a drift of this shared machine's speed hits both alike.
+    coupled, alone = [], []
+    for _ in range(args.repeat):
+        coupled.append(run("cases/elastic-tank-roll", base, workdir))
+        alone.append(run("cases/rigid-tank-roll", base, workdir))
     wc = median_of(coupled, lambda r: r[0]["wall_time_s"])
     wa = median_of(alone, lambda r: r[0]["wall_time_s"])
     lat = median_of(coupled, lambda r: r[0]["module_wall_s"]["exchange"]) / steps * 1e3
+    st = median_of(coupled, lambda r: r[0]["module_wall_s"]["structure"]) / steps * 1e3
+    fl = median_of(coupled, lambda r: r[0]["module_wall_s"]["fluid"]) / steps * 1e3
     lines.append(f"- coupled wall time {wc:.2f} s, fluid alone {wa:.2f} s (median of {args.repeat}, "
-                 f"{steps} steps)")
-    lines.append(f"- exchange latency per window: {lat:.3f} ms (round trips minus compute)")
+                 f"{steps} steps, alternating)")
+    lines.append(f"- per window: exchange latency {lat:.3f} ms (round trips minus compute), structure "
+                 f"{st:.3f} ms, fluid {fl:.2f} ms: (exchange + structure) / fluid = {100 * (lat + st) / fl:.1f} %")
     lines.append(f"- coupling overhead (coupled - alone) / alone: {100 * (wc - wa) / wa:.1f} % (target < 3 %)\n")
     print("\n".join(lines[-3:]), flush=True)
 

@@ -53,7 +53,7 @@ struct FluidParams {
   double collision_coefficient = 0.2;        ///< fluid.collision_coefficient [-] (0 = off)
   double collision_distance = 0.8;           ///< fluid.collision_distance [l0]
   double shifting = 0.02;                    ///< fluid.shifting [-] particle shifting D = shifting l0^2 (0 = off)
-  double ppe_tolerance = 1e-6;               ///< fluid.ppe_tolerance [-] relative residual
+  double ppe_tolerance = 1e-8;               ///< fluid.ppe_tolerance [-] relative residual
   int ppe_max_iterations = 2000;             ///< fluid.ppe_max_iterations
   std::string ppe_preconditioner = "twolevel"; ///< "twolevel" | "diagonal" | "ichol" | "none"
   int threads = 0;                           ///< fluid.threads (0 = OpenMP default)

@@ -147,7 +147,7 @@ TEST(InterfaceMapping, RigidRotationOfNodesMovesParticlesRigidly) {
 
 TEST(InterfaceMapping, MismatchIsRefusedNamingWhatDiffers) {
   auto f = gauss_particles(0.9, 9);
-  f.positions[1] = 0.2;  // particle 0 lifted 0.2 m off the beam (tolerance l0/2 = 0.05 m)
+  f.positions[1] = 0.2;  // particle 0 lifted 0.2 m off the beam (tolerance sqrt(2) l0/2 = 0.07 m)
   try {
     InterfaceMapping m(f, beam(0.9, 9));
     FAIL() << "expected a mismatch error";
@@ -167,4 +167,20 @@ TEST(InterfaceMapping, MismatchIsRefusedNamingWhatDiffers) {
                            "structural particle; fluid and structure do not describe the same "
                            "elastic walls");
   }
+}
+
+// The corner block of dummies where two walls meet lies beyond a beam's end: up to depth + l0/2
+// off the wall line and as far along it, so the handshake accepts sqrt(2) (depth + l0/2) and no
+// more (the elastic tank at l0 = 0.01 m was refused before, session 4).
+TEST(InterfaceMapping, CornerBlockIsAcceptedAndNoFurther) {
+  const auto with_corner_dummy = [](double offset) {
+    auto f = gauss_particles(0.9, 9);  // l0 = 0.1 m
+    f.depth_m = 0.2;                   // two dummy layers
+    f.positions.insert(f.positions.end(), {0.9 + offset, offset});
+    f.normals.insert(f.normals.end(), {0.0, 1.0});
+    f.lengths.push_back(0.0);  // a dummy: no load
+    return f;
+  };
+  EXPECT_NO_THROW(InterfaceMapping(with_corner_dummy(0.25), beam(0.9, 9)));  // the outermost corner
+  EXPECT_THROW(InterfaceMapping(with_corner_dummy(0.26), beam(0.9, 9)), fsi::Error);
 }

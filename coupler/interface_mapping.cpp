@@ -31,8 +31,8 @@ InterfaceMapping::InterfaceMapping(const protocol::FluidHello& fluid,
     elements_.push_back(el);
   }
   // A boundary particle lies up to depth + l0/2 off its wall line; in the corner block where two
-  // walls meet, as far beyond the beam's end too.
-  const double tol = std::sqrt(2.0) * (fluid.depth_m + 0.5 * fluid.l0_m) + 1e-9;
+  // walls meet it also lies up to as far beyond the beam's end, along the beam.
+  const double tol = fluid.depth_m + 0.5 * fluid.l0_m + 1e-9;
   const std::size_t np = fluid.count();
   std::vector<int> wetted_per_beam(s.beam_names.size(), 0);
   for (std::size_t p = 0; p < np; ++p) {
@@ -45,12 +45,19 @@ InterfaceMapping::InterfaceMapping(const protocol::FluidHello& fluid,
       const double d = (x - (nodes_[el.a] + xi * el.length * el.tangent)).norm();
       if (d < best_d - 1e-12) best = static_cast<int>(e), best_d = d, best_xi = xi;
     }
-    FSI_CHECK(best >= 0 && best_d <= tol,
+    double off = best_d, beyond = 0.0;  // off the wall line, and beyond the beam's end along it
+    if (best >= 0) {
+      const Element& el = elements_[best];
+      const Vec2 r = x - (nodes_[el.a] + best_xi * el.length * el.tangent);
+      off = std::abs(r.dot(el.normal));
+      beyond = std::abs(r.dot(el.tangent));
+    }
+    FSI_CHECK(best >= 0 && off <= tol && beyond <= tol,
               "interface mismatch: fluid structural particle " << p << " at (" << x.x() << ", "
                   << x.y() << ") m lies " << best_d << " m from the nearest beam"
-                  << (best >= 0 ? " \"" + s.beam_names[elements_[best].beam] + "\"" : "")
-                  << ", more than the tolerance " << tol
-                  << " m; fluid and structure do not describe the same elastic walls");
+                  << (best >= 0 ? " \"" + s.beam_names[elements_[best].beam] + "\"" : "") << " ("
+                  << off << " m off its line, " << beyond << " m beyond its end), more than the tolerance "
+                  << tol << " m; fluid and structure do not describe the same elastic walls");
     element_.push_back(best);
     xi_.push_back(best_xi);
     offset_.push_back(x - elements_[best].centre);

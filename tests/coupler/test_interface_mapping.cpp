@@ -147,7 +147,7 @@ TEST(InterfaceMapping, RigidRotationOfNodesMovesParticlesRigidly) {
 
 TEST(InterfaceMapping, MismatchIsRefusedNamingWhatDiffers) {
   auto f = gauss_particles(0.9, 9);
-  f.positions[1] = 0.2;  // particle 0 lifted 0.2 m off the beam (tolerance sqrt(2) l0/2 = 0.07 m)
+  f.positions[1] = 0.2;  // particle 0 lifted 0.2 m off the beam (tolerance l0/2 = 0.05 m)
   try {
     InterfaceMapping m(f, beam(0.9, 9));
     FAIL() << "expected a mismatch error";
@@ -170,8 +170,8 @@ TEST(InterfaceMapping, MismatchIsRefusedNamingWhatDiffers) {
 }
 
 // The corner block of dummies where two walls meet lies beyond a beam's end: up to depth + l0/2
-// off the wall line and as far along it, so the handshake accepts sqrt(2) (depth + l0/2) and no
-// more (the elastic tank at l0 = 0.01 m was refused before, session 4).
+// off the wall line and as far along it; the handshake accepts that and no more (the elastic
+// tank at l0 = 0.01 m was refused before, session 4).
 TEST(InterfaceMapping, CornerBlockIsAcceptedAndNoFurther) {
   const auto with_corner_dummy = [](double offset) {
     auto f = gauss_particles(0.9, 9);  // l0 = 0.1 m

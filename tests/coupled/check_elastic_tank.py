@@ -34,12 +34,12 @@ TOLERANCE = 0.05      # issue 4 (a): within 5 % of the standalone beam
 MEASURE_FROM_S = 0.5  # the wall settles in ~0.1 s with the case's damping; mean over [0.5, 1] s
 
 
-def launch(bin_dir, case, out, overrides, env=None):
+def launch(bin_dir, case, out, overrides):
     shutil.rmtree(out, ignore_errors=True)
     cmd = [str(bin_dir / "fsi-coupler"), "launch", str(case), "--out", str(out)]
     for o in overrides:
         cmd += ["--set", o]
-    p = subprocess.run(cmd, env={**os.environ, "OMP_NUM_THREADS": "1", **(env or {})},
+    p = subprocess.run(cmd, env={**os.environ, "OMP_NUM_THREADS": "1"},
                        capture_output=True, text=True, timeout=900)
     summary = json.loads((out / "summary.json").read_text()) if (out / "summary.json").exists() else {}
     if p.returncode != 0 or summary.get("status") != "completed":
@@ -74,7 +74,7 @@ def main():
     out = a.work / f"coupled-{a.check}-k{a.k}"
     summary = launch(a.bin, a.cases / "elastic-tank-hydrostatic" / "case.toml", out, overrides)
     if a.check == "python":
-        t, d = summary_free_s1(out)
+        t, d = python_s1(out)
     else:
         t, d = s1(out)
     m = t >= MEASURE_FROM_S
@@ -87,7 +87,7 @@ def main():
     return 0 if ok else 1
 
 
-def summary_free_s1(out):
+def python_s1(out):
     """S1 of python_structure.py: the midspan history it writes to python_structure.json."""
     doc = json.loads((out / "python_structure.json").read_text())
     d = np.asarray(doc["beams"]["left"]["midspan_outward_history_m"])

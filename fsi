@@ -102,7 +102,10 @@ $(usage)" ;;
     mkdir -p "$dir"
     build "$dir" "${opts[@]}"
     cd "$dir"
-    ctest --output-on-failure -j "$(nproc)" --timeout 600
+    # ctest runs nproc tests at once; OpenMP threads beyond the cores (two 2-thread fluids on
+    # 2 cores) spin at their barriers and slow a test tenfold (a CI run timed out so), so every
+    # test process gets one thread. Tests that check threading set their own count.
+    OMP_NUM_THREADS=1 ctest --output-on-failure -j "$(nproc)" --timeout 600
     ;;
   plot)
     [[ $# -eq 1 ]] || die "plot needs RESULTS_DIR"

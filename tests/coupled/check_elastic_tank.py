@@ -5,8 +5,8 @@
 
 CHECK is one of
   hydrostatic  `cases/elastic-tank-hydrostatic` (fsi-coupler, fsi-fluid, fsi-structure) with
-               coupling.k = K: the left wall's mid-height deflection S1, averaged over the last
-               0.5 s of the 1 s run, is within 5 % of the same beam under the hydrostatic load
+               coupling.k = K: the left wall's mid-height deflection S1, averaged over
+               [0.3, 0.6] s of a 0.6 s run (time.end = 0.6; the case runs 1 s), is within 5 % of the same beam under the hydrostatic load
                solved standalone by fsi-structure (`cases/lateral-wall-hydrostatic`, 4.477 mm).
                Tolerance and reference: issue 4, acceptance (a) and (b).
   python       the same with tests/participants/python_structure.py in place of fsi-structure
@@ -31,7 +31,9 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 PY_STRUCTURE = HERE.parent / "participants" / "python_structure.py"
 TOLERANCE = 0.05      # issue 4 (a): within 5 % of the standalone beam
-MEASURE_FROM_S = 0.5  # the wall settles in ~0.1 s with the case's damping; mean over [0.5, 1] s
+END_S = 0.6           # CI budget: the case's 1 s cut to 0.6 s
+MEASURE_FROM_S = 0.3  # the wall settles in ~0.1 s with the case's damping (k = 1: mean over
+                      # [0.3, 0.6] s 1.006, over [0.5, 1] s 1.001 of the standalone deflection)
 
 
 def launch(bin_dir, case, out, overrides):
@@ -68,7 +70,7 @@ def main():
     _, d = s1(a.work / "standalone")
     reference = float(d[-1])
 
-    overrides = [f"coupling.k={a.k}"]
+    overrides = [f"coupling.k={a.k}", f"time.end={END_S}"]
     if a.check == "python":
         overrides.append(f'structure.command="{PY_STRUCTURE}"')
     out = a.work / f"coupled-{a.check}-k{a.k}"

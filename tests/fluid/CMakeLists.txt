@@ -11,7 +11,9 @@ add_executable(fsi_fluid_tests
   test_solver.cpp
 )
 target_link_libraries(fsi_fluid_tests PRIVATE fsi_fluid GTest::gtest_main)
-gtest_discover_tests(fsi_fluid_tests DISCOVERY_TIMEOUT 30 PROPERTIES LABELS fluid)
+# One OpenMP thread each: ctest runs tests side by side, and OpenMP threads beyond the cores
+# slow a run tenfold (MovingWater.FreeSloshingGainsNoEnergy hit the 600 s timeout so in CI).
+gtest_discover_tests(fsi_fluid_tests DISCOVERY_TIMEOUT 30 PROPERTIES LABELS fluid ENVIRONMENT OMP_NUM_THREADS=1)
 
 add_executable(fsi_fluid_acceptance fluid_acceptance.cpp)
 target_link_libraries(fsi_fluid_acceptance PRIVATE fsi_fluid CLI11::CLI11)

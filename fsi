@@ -8,6 +8,9 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 DEFAULT_CASE="cases/roof-beam-step"
 PY=/usr/bin/python3   # Debian's python, which sees python3-numpy/matplotlib/h5py
+# OpenMP threads wait passively: spinning ones starve the other processes of a run on 2 cores
+# (measured 1.7x, docs/performance.md); a user setting wins.
+export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-PASSIVE}"
 
 # Debian 12 packages the build, the tests and the plots need.
 PACKAGES=(cmake ninja-build g++ pkg-config libeigen3-dev libzmq3-dev cppzmq-dev libhdf5-dev

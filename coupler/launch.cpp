@@ -7,6 +7,7 @@
 
 #include <cerrno>
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <filesystem>
@@ -90,6 +91,11 @@ int launch(const LaunchOptions& o) {
             << "[launch] processes: " << join(processes, ", ") << "\n"
             << "[launch] results: " << o.out_dir << std::endl;
 
+  // OpenMP threads that spin-wait at barriers (libgomp's default) starve the other processes of
+  // a coupled run and, on a shared 2-core VM, the fluid's own second thread: measured 2026-12-12,
+  // the elastic tank at l0 = 0.004 m on 2 threads ran 1.7x faster with passive waiting and its
+  // exchange latency halved (docs/performance.md). The user's own setting wins.
+  setenv("OMP_WAIT_POLICY", "PASSIVE", 0);
   if (scene.coupled()) {
     coupling::CoupledRunOptions co{o.case_path, o.out_dir, o.overrides, executable_dir()};
     return coupling::run_weak_coupling(scene, co);

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # fsi — the one entry point: set-up (Debian packages, CMake build) and the subcommands.
 #   ./fsi run [CASE_DIR] [--out DIR] [--set KEY=VALUE]...   run a scene (default: see DEFAULT_CASE)
+#   ./fsi run --resume RESULTS_DIR                           continue a coupled run from its checkpoint
 #   ./fsi test [--sanitize]                                  build and run the test suite (ctest)
 #   ./fsi plot RESULTS_DIR                                   redraw the plots of a run
 set -euo pipefail
@@ -21,6 +22,7 @@ usage() {
   cat <<USAGE
 usage: ./fsi <command> [options]
   run [CASE_DIR] [--out DIR] [--set KEY=VALUE]...  run a scene (default $DEFAULT_CASE)
+  run --resume RESULTS_DIR                         continue a coupled run from its latest checkpoint
   test [--sanitize]                                build and run the test suite
   plot RESULTS_DIR                                 redraw the plots of a run
   bench [fluid|structure|coupling|all] [options]   speed figures (medians, with the machine)
@@ -76,6 +78,12 @@ case "$cmd" in
     args=()
     while [[ $# -gt 0 ]]; do
       case "$1" in
+        --resume)
+          [[ $# -eq 2 ]] || die "run --resume needs exactly one RESULTS_DIR (the case and --set come from its launch.toml)"
+          rc=0
+          "$ROOT/build/bin/fsi-coupler" launch --resume "$2" || rc=$?
+          [[ -f "$2/summary.json" ]] && { "$PY" "$ROOT/post/plot.py" "$2" || echo "fsi: plotting failed (results are intact in $2)" >&2; }
+          exit $rc ;;
         --out) [[ $# -ge 2 ]] || die "--out needs a folder"; out="$2"; shift 2 ;;
         --out=*) out="${1#--out=}"; shift ;;
         --set) [[ $# -ge 2 ]] || die "--set needs KEY=VALUE"; args+=(--set "$2"); shift 2 ;;

@@ -6,6 +6,7 @@ add_library(fsi_common
   results.cpp
   summary.cpp
   protocol.cpp
+  checkpoint.cpp
   transport.cpp
 )
 target_include_directories(fsi_common PUBLIC ${PROJECT_SOURCE_DIR})

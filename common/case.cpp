@@ -23,6 +23,11 @@ long TimeParams::output_every() const {
   return std::max(1L, checked_ratio(output_interval_s, dt_s, "time.output_interval"));
 }
 
+long TimeParams::checkpoint_every() const {
+  if (checkpoint_interval_s <= 0.0) return 0;
+  return std::max(1L, checked_ratio(checkpoint_interval_s, dt_s, "time.checkpoint_interval"));
+}
+
 const char* to_string(Support s) {
   switch (s) {
   case Support::Clamped: return "clamped";

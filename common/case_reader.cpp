@@ -444,12 +444,14 @@ Case build_case(const toml::table& root, Context& ctx, const std::string& direct
     c.time.end_s = t.number("end", 1.0, positive(), "[s]");
     c.time.dt_s = t.number("dt", 1e-4, positive(), "[s]");
     c.time.output_interval_s = t.number("output_interval", 0.01, positive(), "[s]");
+    c.time.checkpoint_interval_s = t.number("checkpoint_interval", 0.0, non_negative(), "[s]");
     t.finish();
     FSI_CHECK(c.time.dt_s <= c.time.end_s, "time.dt (" << c.time.dt_s << " s) must not exceed "
                                                         << "time.end (" << c.time.end_s << " s) ("
                                                         << ctx.file << ")");
     (void)c.time.steps();
     (void)c.time.output_every();
+    (void)c.time.checkpoint_every();
   }
   {
     Section m = top.table("motion");

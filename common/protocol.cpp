@@ -35,6 +35,8 @@ bool known_type(std::uint16_t t) {
   case MessageType::FluidResult:
   case MessageType::StructureAdvance:
   case MessageType::StructureResult:
+  case MessageType::Checkpoint:
+  case MessageType::CheckpointDone:
   case MessageType::Stop:
   case MessageType::Failed: return true;
   }
@@ -58,6 +60,8 @@ const char* to_string(MessageType t) {
   case MessageType::FluidResult: return "FluidResult";
   case MessageType::StructureAdvance: return "StructureAdvance";
   case MessageType::StructureResult: return "StructureResult";
+  case MessageType::Checkpoint: return "Checkpoint";
+  case MessageType::CheckpointDone: return "CheckpointDone";
   case MessageType::Stop: return "Stop";
   case MessageType::Failed: return "Failed";
   }
@@ -283,6 +287,7 @@ std::string encode(const Welcome& m) {
   w.f64(m.dt_fluid_s);
   w.i64(m.k);
   w.i64(m.windows);
+  w.i64(m.start_window);
   return encode_frame(MessageType::Welcome, 0, w.bytes());
 }
 
@@ -293,9 +298,13 @@ Welcome decode_welcome(const Frame& f) {
   m.dt_fluid_s = r.f64("dt_fluid");
   m.k = r.i64("k");
   m.windows = r.i64("windows");
+  m.start_window = r.i64("start_window");
   r.finish();
   FSI_CHECK(m.dt_fluid_s > 0 && m.k >= 1 && m.windows >= 1,
             "message Welcome: fields dt_fluid, k and windows must be positive");
+  FSI_CHECK(m.start_window >= 0 && m.start_window < m.windows,
+            "message Welcome: field start_window " << m.start_window << " must be in [0, windows = "
+                                                   << m.windows << ")");
   return m;
 }
 

@@ -27,7 +27,7 @@
 namespace fsi::protocol {
 
 constexpr std::array<char, 4> kMagic{'F', 'S', 'I', 'P'};
-constexpr std::uint16_t kVersion = 1;
+constexpr std::uint16_t kVersion = 2;  ///< 2: checkpoints (Welcome.start_window, Checkpoint)
 constexpr std::size_t kHeaderSize = 24;
 constexpr std::uint64_t kMaxPayload = 256ull << 20;  ///< 256 MiB
 constexpr std::uint32_t kMaxString = 4096;
@@ -42,6 +42,8 @@ enum class MessageType : std::uint16_t {
   FluidResult = 11,      ///< fluid -> coupler: window-mean interface pressures (Eq. 1)
   StructureAdvance = 20, ///< coupler -> structure: nodal loads for the window
   StructureResult = 21,  ///< structure -> coupler: nodal kinematics at the window end
+  Checkpoint = 30,       ///< coupler -> participant: save your state at the start of this window
+  CheckpointDone = 31,   ///< participant -> coupler: saved (the file it wrote)
   Stop = 40,             ///< coupler -> participant: finish (reason), write results, exit
   Failed = 41,           ///< participant -> coupler: it failed (reason) and is exiting
 };
@@ -84,6 +86,7 @@ private:
 class Reader {
 public:
   Reader(const std::string& payload, std::string message);
+  Reader(std::string&& payload, std::string message) = delete;  ///< keeps a reference: no temporaries
   std::uint32_t u32(const char* field);
   std::int64_t i64(const char* field);
   double f64(const char* field);  ///< must be finite
@@ -136,6 +139,9 @@ struct Welcome {
   double dt_fluid_s = 0.0;
   std::int64_t k = 1;
   std::int64_t windows = 0;
+  /// 0: a fresh run. W > 0: resume, restoring the checkpoint of window W (common/checkpoint.hpp);
+  /// the first FluidAdvance / StructureAdvance is then window W.
+  std::int64_t start_window = 0;
 };
 std::string encode(const Welcome& m);
 Welcome decode_welcome(const Frame& f);
@@ -180,7 +186,8 @@ struct StructureResult {
 std::string encode(const StructureResult& m);
 StructureResult decode_structure_result(const Frame& f, std::size_t nodes);
 
-/// Stop, Reject and Failed carry one reason string.
+/// Stop, Reject and Failed carry one reason string; Checkpoint an empty payload (the window is
+/// in the header); CheckpointDone the path of the file written.
 std::string encode_reason(MessageType type, std::uint64_t window, const std::string& reason);
 std::string decode_reason(const Frame& f);
 

@@ -43,6 +43,29 @@ void append_rows(H5::DataSet& ds, const void* data, hsize_t rows, const H5::Pred
   ds.write(data, type, mem_space, file_space);
 }
 
+/// Number of leading entries of a 1D time dataset with t <= limit.
+hsize_t rows_until(H5::DataSet& time, double limit) {
+  H5::DataSpace space = time.getSpace();
+  hsize_t n = 0;
+  space.getSimpleExtentDims(&n);
+  std::vector<double> t(n);
+  if (n > 0) time.read(t.data(), H5::PredType::NATIVE_DOUBLE);
+  hsize_t keep = 0;
+  while (keep < n && t[keep] <= limit) ++keep;
+  return keep;
+}
+
+/// Shrinks an extendible dataset to `rows` rows (its other dimensions unchanged).
+void truncate_rows(H5::DataSet& ds, hsize_t rows) {
+  H5::DataSpace space = ds.getSpace();
+  const int rank = space.getSimpleExtentNdims();
+  std::vector<hsize_t> dims(rank);
+  space.getSimpleExtentDims(dims.data());
+  if (dims[0] <= rows) return;
+  dims[0] = rows;
+  ds.extend(dims.data());  // H5Dset_extent: shrinking drops the rows beyond
+}
+
 void string_attr(H5::H5Object& obj, const std::string& name, const std::string& value) {
   H5::StrType type(H5::PredType::C_S1, std::max<std::size_t>(1, value.size()));
   H5::DataSpace scalar(H5S_SCALAR);
@@ -90,6 +113,8 @@ void make_groups(H5::H5File& file, const std::string& path) {
 
 struct ResultsFile::Impl {
   std::unique_ptr<H5::H5File> file;
+  bool resume = false;
+  double keep_until = 0.0;  ///< resume: samples after this time are dropped [s]
   struct Probe {
     H5::DataSet time;
     std::vector<H5::DataSet> values;
@@ -125,6 +150,27 @@ ResultsFile::ResultsFile(const std::string& path, const Case& scene, const std::
   }
 }
 
+ResultsFile::ResultsFile(const std::string& path, const Case& scene, const std::string& role,
+                         double keep_until_s)
+    : impl_(std::make_unique<Impl>()), path_(path) {
+  H5::Exception::dontPrint();
+  impl_->resume = true;
+  impl_->keep_until = keep_until_s + 0.5 * scene.time.dt_s;
+  try {
+    impl_->file = std::make_unique<H5::H5File>(path, H5F_ACC_RDWR);
+    H5::Group root = impl_->file->openGroup("/");
+    FSI_CHECK(root.attrExists("role"), "cannot resume " << path << ": it is not a results file");
+    std::string was;
+    H5::Attribute a = root.openAttribute("role");
+    a.read(a.getStrType(), was);
+    FSI_CHECK(was == role, "cannot resume " << path << ": written by the " << was << ", not the "
+                                            << role);
+  } catch (const H5::Exception& e) {
+    FSI_FAIL("cannot open results file " << path << " to resume: " << e.getDetailMsg()
+                                         << " (was the results folder moved or cleaned?)");
+  }
+}
+
 ResultsFile::~ResultsFile() {
   try {
     flush();
@@ -134,6 +180,23 @@ ResultsFile::~ResultsFile() {
 }
 
 int ResultsFile::add_probe(const std::string& probe, const std::vector<Quantity>& quantities) {
+  if (impl_->resume) {
+    const std::string at = "/probes/" + probe;
+    FSI_CHECK(impl_->file->nameExists(at), "cannot resume " << path_ << ": it has no probe " << at);
+    H5::Group g = impl_->file->openGroup(at);
+    Impl::Probe p;
+    p.time = g.openDataSet("time");
+    const hsize_t keep = rows_until(p.time, impl_->keep_until);
+    truncate_rows(p.time, keep);
+    for (const auto& q : quantities) {
+      FSI_CHECK(g.nameExists(q.name), "cannot resume " << path_ << ": probe " << at << " has no " << q.name);
+      p.values.push_back(g.openDataSet(q.name));
+      truncate_rows(p.values.back(), keep);
+    }
+    p.buf_v.resize(quantities.size());
+    impl_->probes.push_back(std::move(p));
+    return static_cast<int>(impl_->probes.size()) - 1;
+  }
   H5::Group g = impl_->file->createGroup("/probes/" + probe);
   Impl::Probe p;
   p.time = make_extendible(g, "time", 1, nullptr, H5::PredType::NATIVE_DOUBLE, 4096);
@@ -166,6 +229,29 @@ void ResultsFile::define_snapshots(int points, const std::vector<Field>& fields,
   s.fields = fields;
   s.polyline = !segments.empty();
   s.segments = segments.size();
+  if (s.resume) {
+    FSI_CHECK(s.file->nameExists("/snapshots"), "cannot resume " << path_ << ": it has no snapshots");
+    H5::Group g = s.file->openGroup("/snapshots");
+    s.snap_time = g.openDataSet("time");
+    const hsize_t keep = rows_until(s.snap_time, s.keep_until);
+    std::vector<double> t(keep);
+    if (keep > 0) {
+      H5::DataSpace fs = s.snap_time.getSpace();
+      const hsize_t zero = 0;
+      fs.selectHyperslab(H5S_SELECT_SET, &keep, &zero);
+      H5::DataSpace ms(1, &keep);
+      s.snap_time.read(t.data(), H5::PredType::NATIVE_DOUBLE, ms, fs);
+    }
+    s.times = t;
+    truncate_rows(s.snap_time, keep);
+    s.snap_pos = g.openDataSet("positions");
+    truncate_rows(s.snap_pos, keep);
+    for (const auto& f : fields) {
+      s.snap_fields.push_back(g.openDataSet(f.name));
+      truncate_rows(s.snap_fields.back(), keep);
+    }
+    return;
+  }
   H5::Group g = s.file->createGroup("/snapshots");
   s.snap_time = make_extendible(g, "time", 1, nullptr, H5::PredType::NATIVE_DOUBLE, 256);
   string_attr(s.snap_time, "unit", "s");
@@ -215,6 +301,7 @@ void ResultsFile::write_array(const std::string& path, const std::vector<double>
   if (slash != std::string::npos && slash > 0) make_groups(*impl_->file, path.substr(0, slash));
   hsize_t dims[2] = {rows, cols};
   H5::DataSpace space(cols == 1 ? 1 : 2, dims);
+  if (impl_->file->nameExists(path)) impl_->file->unlink(path);  // a resumed run rewrites it
   H5::DataSet ds = impl_->file->createDataSet(path, H5::PredType::NATIVE_DOUBLE, space);
   ds.write(data.data(), H5::PredType::NATIVE_DOUBLE);
   string_attr(ds, "unit", unit);

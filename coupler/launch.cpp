@@ -13,6 +13,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <sstream>
+#include <toml++/toml.h>
 #include <unistd.h>
 
 namespace fsi {
@@ -69,8 +71,62 @@ std::string join(const std::vector<std::string>& v, const char* sep) {
 
 }  // namespace
 
-int launch(const LaunchOptions& o) {
+namespace {
+std::string resolved_text(const Case& scene, const std::vector<std::string>& overrides) {
+  std::ostringstream out;
+  out << "# Resolved case: " << scene.file << " with every default filled in\n";
+  for (const auto& s : overrides) out << "# --set " << s << "\n";
+  out << scene.resolved_toml << "\n";
+  return out.str();
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// launch.toml: how the run was started, so that --resume starts it again the same way.
+void write_launch_record(const LaunchOptions& o) {
+  toml::array sets;
+  for (const auto& s : o.overrides) sets.push_back(s);
+  toml::table t{{"case", fs::absolute(o.case_path).string()}, {"set", sets}};
+  std::ofstream out(fs::path(o.out_dir) / "launch.toml");
+  out << "# How this run was launched; `fsi-coupler launch --resume` reads it.\n" << t << "\n";
+}
+
+LaunchOptions read_launch_record(const std::string& dir) {
+  const fs::path p = fs::path(dir) / "launch.toml";
+  FSI_CHECK(fs::exists(p), "--resume " << dir << ": " << p
+                                       << " is missing; is this the results folder of a run?");
+  LaunchOptions o;
+  try {
+    const toml::table t = toml::parse_file(p.string());
+    o.case_path = t["case"].value_or(std::string());
+    if (const auto* a = t["set"].as_array())
+      for (const auto& e : *a) o.overrides.push_back(e.value_or(std::string()));
+  } catch (const toml::parse_error& e) {
+    FSI_FAIL(p << ": " << e.description());
+  }
+  FSI_CHECK(!o.case_path.empty(), p << ": key 'case' is missing");
+  o.out_dir = dir;
+  return o;
+}
+}  // namespace
+
+int launch(const LaunchOptions& given) {
+  const bool resume = !given.resume_dir.empty();
+  const LaunchOptions o = resume ? read_launch_record(given.resume_dir) : given;
   const Case scene = read_case(o.case_path, o.overrides);
+  if (resume) {
+    FSI_CHECK(scene.coupled(), "--resume " << o.out_dir << ": checkpoints are kept by coupled runs "
+                                              "only, and " << scene.file << " is not one");
+    FSI_CHECK(read_text(fs::path(o.out_dir) / "case.resolved.toml") == resolved_text(scene, o.overrides),
+              "--resume " << o.out_dir << ": " << scene.file << " has changed since the run started "
+                          << "(it no longer resolves to " << o.out_dir << "/case.resolved.toml); "
+                          << "restore it, or start a new run");
+  }
   const auto effects = active_effects(scene);
   auto processes = needed_processes(scene);
   if (scene.coupled() && !scene.structure.command.empty())
@@ -78,13 +134,11 @@ int launch(const LaunchOptions& o) {
   FSI_CHECK(!processes.empty(), o.case_path << ": the scene declares neither fluid "
                                                "([[fluid_block]]) nor elastic beams ([[beam]]); "
                                                "there is nothing to simulate");
-  const std::string moved = prepare_results_dir(o.out_dir);
-  if (!moved.empty()) std::cout << "[launch] previous results moved to " << moved << "\n";
-  {
-    std::ofstream out(fs::path(o.out_dir) / "case.resolved.toml");
-    out << "# Resolved case: " << scene.file << " with every default filled in\n";
-    for (const auto& s : o.overrides) out << "# --set " << s << "\n";
-    out << scene.resolved_toml << "\n";
+  if (!resume) {
+    const std::string moved = prepare_results_dir(o.out_dir);
+    if (!moved.empty()) std::cout << "[launch] previous results moved to " << moved << "\n";
+    std::ofstream(fs::path(o.out_dir) / "case.resolved.toml") << resolved_text(scene, o.overrides);
+    write_launch_record(o);
   }
   std::cout << "[launch] case " << scene.name << " (" << scene.file << ")\n"
             << "[launch] effects: " << join(effects, ", ") << "\n"
@@ -97,7 +151,7 @@ int launch(const LaunchOptions& o) {
   // exchange latency halved (docs/performance.md). The user's own setting wins.
   setenv("OMP_WAIT_POLICY", "PASSIVE", 0);
   if (scene.coupled()) {
-    coupling::CoupledRunOptions co{o.case_path, o.out_dir, o.overrides, executable_dir()};
+    coupling::CoupledRunOptions co{o.case_path, o.out_dir, o.overrides, executable_dir(), resume};
     return coupling::run_weak_coupling(scene, co);
   }
   const std::string exe = executable_dir() + "/" + processes.front();

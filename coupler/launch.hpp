@@ -15,6 +15,9 @@ struct LaunchOptions {
   std::string case_path;
   std::string out_dir;
   std::vector<std::string> overrides;  ///< "KEY=VALUE"
+  /// Continue the run in this results folder from its latest checkpoint (case and overrides
+  /// from its launch.toml; the case must not have changed since).
+  std::string resume_dir;
 };
 
 /// Prepares `out_dir` for a new run: a folder that already holds files is renamed to

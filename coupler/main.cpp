@@ -10,9 +10,17 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   fsi::LaunchOptions opt;
   auto* launch = app.add_subcommand("launch", "run a scene with the processes it needs");
-  launch->add_option("case", opt.case_path, "case folder (or case.toml)")->required();
-  launch->add_option("--out", opt.out_dir, "results folder")->required();
+  auto* c = launch->add_option("case", opt.case_path, "case folder (or case.toml)");
+  auto* o = launch->add_option("--out", opt.out_dir, "results folder");
   launch->add_option("--set", opt.overrides, "override a case key: KEY=VALUE")->take_all();
+  auto* r = launch->add_option("--resume", opt.resume_dir,
+                               "continue the coupled run in this results folder from its latest "
+                               "checkpoint (time.checkpoint_interval)");
+  r->excludes(c)->excludes(o);
+  launch->callback([&] {
+    if (opt.resume_dir.empty() && (opt.case_path.empty() || opt.out_dir.empty()))
+      throw CLI::RequiredError("launch needs CASE and --out (or --resume RESULTS)");
+  });
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,5 +1,6 @@
 #include "coupler/weak_coupling.hpp"
 
+#include "common/checkpoint.hpp"
 #include "common/error.hpp"
 #include "common/protocol.hpp"
 #include "common/results.hpp"
@@ -147,16 +148,35 @@ private:
       throw;
     }
     windows_ = scene_.time.steps() / scene_.coupling.k;
+    const long every = scene_.time.checkpoint_every();
+    FSI_CHECK(every % scene_.coupling.k == 0,
+              "time.checkpoint_interval must be a whole number of coupling windows: "
+                  << every << " fluid steps are not divisible by coupling.k = " << scene_.coupling.k);
+    checkpoint_windows_ = every / scene_.coupling.k;
+    if (o_.resume) {
+      const auto latest = checkpoint::latest(o_.out_dir);
+      FSI_CHECK(latest, "--resume " << o_.out_dir << ": the run has no complete checkpoint ("
+                                    << checkpoint::folder(o_.out_dir) / "latest"
+                                    << " is missing): it ran without time.checkpoint_interval "
+                                       "or stopped before the first one; run it again");
+      FSI_CHECK(static_cast<long>(*latest) < windows_,
+                "--resume " << o_.out_dir << ": its checkpoint is at window " << *latest
+                            << ", the run has only " << windows_);
+      start_ = *latest;
+    }
     protocol::Welcome w;
     w.dt_fluid_s = scene_.time.dt_s;
     w.k = scene_.coupling.k;
     w.windows = windows_;
+    w.start_window = static_cast<std::int64_t>(start_);
     send("fluid", protocol::encode(w));
     send("structure", protocol::encode(w));
     const auto init = protocol::decode_structure_result(expect("structure", MessageType::StructureResult),
                                                         structure_hello_->node_count());
-    FSI_CHECK(init.window == 0, "the structure's initial state must be window 0, got " << init.window);
+    FSI_CHECK(init.window == start_, "the structure's initial state must be window " << start_
+                                                                                     << ", got " << init.window);
     state_ = init;
+    if (start_ > 0) restore_checkpoint();
     summary_.counts = {{"interface_particles", double(mapping_->particle_count())},
                        {"nodes", double(mapping_->node_count())},
                        {"windows", double(windows_)},
@@ -189,9 +209,53 @@ private:
                                       << "\"");
   }
 
+  /// The coupler's part of a checkpoint: its accumulators and the structure's kinematics,
+  /// which the restored structure must reproduce exactly.
+  void save_checkpoint() {
+    out_->flush();
+    const auto w = static_cast<std::uint64_t>(window_);
+    for (const char* peer : {"fluid", "structure"}) {
+      send(peer, protocol::encode_frame(MessageType::Checkpoint, w, ""));
+      const auto f = expect(peer, MessageType::CheckpointDone);
+      FSI_CHECK(f.header.window == w, "CheckpointDone for window " << f.header.window
+                                                                   << " from " << name_of(peer)
+                                                                   << ", expected " << w);
+    }
+    protocol::Writer s;
+    for (double v : {work_, exchange_, fluid_total_, structure_total_}) s.f64(v);
+    s.f64s(state_.displacement);
+    s.f64s(state_.velocity);
+    s.f64s(state_.acceleration);
+    checkpoint::save(o_.out_dir, "coupler", w, s);
+    checkpoint::commit(o_.out_dir, w);  // only now is window w the one to resume from
+  }
+
+  void restore_checkpoint() {
+    const std::string saved = checkpoint::load(o_.out_dir, "coupler", start_);
+    protocol::Reader r(saved, "coupler checkpoint");
+    work_ = r.f64("work");
+    exchange_ = r.f64("exchange");
+    fluid_total_ = r.f64("fluid_total");
+    structure_total_ = r.f64("structure_total");
+    const std::size_t n = 3 * structure_hello_->node_count();
+    const bool same = r.f64s("displacement", static_cast<long>(n)) == state_.displacement &&
+                      r.f64s("velocity", static_cast<long>(n)) == state_.velocity &&
+                      r.f64s("acceleration", static_cast<long>(n)) == state_.acceleration;
+    r.finish();
+    FSI_CHECK(same, "--resume: " << structure_name_ << " restored a state at window " << start_
+                                 << " that differs from the coupler's checkpoint (files of "
+                                    "different runs in "
+                                 << checkpoint::folder(o_.out_dir) << "?)");
+    std::cout << "[coupler] resuming at window " << start_ << " of " << windows_ << " (t = "
+              << static_cast<double>(start_ * scene_.coupling.k) * scene_.time.dt_s << " s)"
+              << std::endl;
+  }
+
   void loop() {
-    out_ = std::make_unique<ResultsFile>((fs::path(o_.out_dir) / "coupling.h5").string(), scene_,
-                                         "coupler");
+    const std::string h5 = (fs::path(o_.out_dir) / "coupling.h5").string();
+    const double t_start = static_cast<double>(start_ * scene_.coupling.k) * scene_.time.dt_s;
+    out_ = start_ > 0 ? std::make_unique<ResultsFile>(h5, scene_, "coupler", t_start)
+                      : std::make_unique<ResultsFile>(h5, scene_, "coupler");
     const int series = out_->add_probe(
         "interface", {{"force_fluid_x", "N"}, {"force_fluid_y", "N"}, {"force_structure_x", "N"},
                       {"force_structure_y", "N"}, {"force_reported_x", "N/m"},
@@ -203,8 +267,10 @@ private:
     const auto t_run = Clock::now();
     auto last_progress = Clock::now() - std::chrono::seconds(10);
     const bool tty = isatty(STDERR_FILENO);
-    double work = 0.0, exchange = 0.0, fluid_total = 0.0, structure_total = 0.0;
-    for (window_ = 0; window_ < windows_; ++window_) {
+    for (window_ = static_cast<long>(start_); window_ < windows_; ++window_) {
+      if (checkpoint_windows_ > 0 && window_ > static_cast<long>(start_) &&
+          window_ % checkpoint_windows_ == 0)
+        save_checkpoint();
       protocol::FluidAdvance adv;
       adv.window = static_cast<std::uint64_t>(window_);
       mapping_->particle_kinematics(state_.displacement, state_.velocity, state_.acceleration,
@@ -232,16 +298,16 @@ private:
                                                    << ", expected " << adv.window + 1);
       // Work of the window's interface loads on the structure's displacement increment.
       for (std::size_t i = 0; i < 3 * nn; ++i)
-        work += loads[static_cast<Eigen::Index>(i)] * (next.displacement[i] - state_.displacement[i]);
+        work_ += loads[static_cast<Eigen::Index>(i)] * (next.displacement[i] - state_.displacement[i]);
       state_ = std::move(next);
       const double latency = (rt_fluid - fr.compute_s) + (rt_structure - state_.compute_s);
-      exchange += latency;
-      fluid_total += fr.compute_s;
-      structure_total += state_.compute_s;
+      exchange_ += latency;
+      fluid_total_ += fr.compute_s;
+      structure_total_ += state_.compute_s;
       const double t = static_cast<double>((window_ + 1) * scene_.coupling.k) * scene_.time.dt_s;
       out_->record(series, t,
                    {f_fluid.x(), f_fluid.y(), f_struct.x(), f_struct.y(), fr.force_x, fr.force_y,
-                    work, latency, fr.compute_s, state_.compute_s, state_.energy_j});
+                    work_, latency, fr.compute_s, state_.compute_s, state_.energy_j});
       if ((window_ + 1) % every_windows == 0) out_->flush();
       summary_.steps = (window_ + 1) * scene_.coupling.k;
       summary_.simulated_time_s = t;
@@ -258,9 +324,9 @@ private:
       }
     }
     if (tty) std::cerr << "\n";
-    summary_.module_wall_s = {{"fluid", fluid_total}, {"structure", structure_total},
-                              {"exchange", exchange}};
-    summary_.figures["interface_work_j"] = work;
+    summary_.module_wall_s = {{"fluid", fluid_total_}, {"structure", structure_total_},
+                              {"exchange", exchange_}};
+    summary_.figures["interface_work_j"] = work_;
     out_->flush();
   }
 
@@ -315,6 +381,9 @@ private:
   std::unique_ptr<ResultsFile> out_;
   protocol::StructureResult state_;
   long windows_ = 0, window_ = 0;
+  std::uint64_t start_ = 0;       ///< first window of this run (> 0: resumed)
+  long checkpoint_windows_ = 0;   ///< windows between checkpoints (0: none)
+  double work_ = 0.0, exchange_ = 0.0, fluid_total_ = 0.0, structure_total_ = 0.0;
   bool rejected_ = false;
 };
 

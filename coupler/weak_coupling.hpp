@@ -11,6 +11,10 @@
 //      advances dt_s and returns y_{n+k} and its rates for the next window.
 // coupling.h5 records per window: time, net interface force on each side, the work done across
 // the interface, and the exchange latency (round trip minus the participant's compute time).
+// Checkpoints (time.checkpoint_interval, issue 7): at the start of every N-th window the coupler
+// asks the fluid, then the structure, to save their state (Checkpoint -> CheckpointDone), saves
+// its own and then names the window in checkpoint/latest; a resumed run (options.resume)
+// announces that window in the Welcome and continues from it (common/checkpoint.hpp).
 
 #include "common/case.hpp"
 
@@ -24,6 +28,7 @@ struct CoupledRunOptions {
   std::string out_dir;
   std::vector<std::string> overrides;
   std::string bin_dir;  ///< where fsi-fluid and fsi-structure are
+  bool resume = false;  ///< continue the run in out_dir from its latest checkpoint
 };
 
 /// Starts the participants, runs the schedule to time.end and stops everything. Returns the

@@ -2,8 +2,10 @@
 
 namespace fsi::fluid {
 
-FluidOutput::FluidOutput(const std::string& path, const Case& scene, const MpsSolver& solver)
-    : scene_(scene), solver_(solver), out_(path, scene, "fluid") {
+FluidOutput::FluidOutput(const std::string& path, const Case& scene, const MpsSolver& solver, bool resume)
+    : scene_(scene),
+      solver_(solver),
+      out_(resume ? ResultsFile(path, scene, "fluid", solver.time()) : ResultsFile(path, scene, "fluid")) {
   for (const auto& p : solver.probes()) probe_handles_.push_back(out_.add_probe(p.name(), {{"pressure", "Pa"}}));
   energy_ = out_.add_probe("energy", {{"kinetic", "J/m"}, {"potential", "J/m"}});
   out_.define_snapshots(solver.particles().size(), {{"velocity", "m/s", 3},

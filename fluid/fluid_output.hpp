@@ -14,7 +14,9 @@ namespace fsi::fluid {
 
 class FluidOutput {
 public:
-  FluidOutput(const std::string& path, const Case& scene, const MpsSolver& solver);
+  /// `resume`: continue the existing file of a run restored from a checkpoint at the solver's
+  /// current time (later samples are dropped and written again).
+  FluidOutput(const std::string& path, const Case& scene, const MpsSolver& solver, bool resume = false);
   /// Samples every pressure probe at the solver's current time.
   void sample_probes();
   /// Writes a snapshot and the energies at the current time, then flushes the file.

@@ -295,6 +295,49 @@ void MpsSolver::check_guards() const {
   throw Error(os.str());
 }
 
+namespace {
+std::vector<double> flat(const std::vector<Vec2>& v) {
+  std::vector<double> out(2 * v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    out[2 * i] = v[i].x();
+    out[2 * i + 1] = v[i].y();
+  }
+  return out;
+}
+void unflat(const std::vector<double>& in, std::vector<Vec2>& v) {
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] = Vec2(in[2 * i], in[2 * i + 1]);
+}
+}  // namespace
+
+void MpsSolver::save_state(protocol::Writer& w) const {
+  w.i64(step_);
+  w.i64(P_.size());
+  w.f64s(flat(P_.x));
+  w.f64s(flat(P_.v));
+  w.f64s(P_.p);
+  w.f64s(P_.n);
+  w.f64s(std::vector<double>(P_.surface.begin(), P_.surface.end()));
+  w.f64s(flat(P_.d_ext));
+  w.f64s(flat(P_.v_ext));
+}
+
+void MpsSolver::restore_state(protocol::Reader& r) {
+  const long step = r.i64("step");
+  const long n = r.i64("particles");
+  FSI_CHECK(n == P_.size(), "fluid checkpoint: " << n << " particles, this scene generates " << P_.size()
+                                                 << " (was the case changed since the checkpoint?)");
+  FSI_CHECK(step >= 0, "fluid checkpoint: field step " << step << " is negative");
+  unflat(r.f64s("x", 2 * n), P_.x);
+  unflat(r.f64s("v", 2 * n), P_.v);
+  P_.p = r.f64s("p", n);
+  P_.n = r.f64s("n", n);
+  const auto surface = r.f64s("surface", n);
+  for (long i = 0; i < n; ++i) P_.surface[i] = surface[i] != 0.0;
+  unflat(r.f64s("d_ext", 2 * n), P_.d_ext);
+  unflat(r.f64s("v_ext", 2 * n), P_.v_ext);
+  step_ = step;
+}
+
 std::size_t MpsSolver::memory_bytes() const {
   const std::size_t np = P_.x.size();
   const std::size_t per = 7 * sizeof(Vec2) + 3 * sizeof(double) + 3 * sizeof(int) + 2;

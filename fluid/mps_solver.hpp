@@ -16,6 +16,8 @@
 // Each phase is timed (PhaseTimers). With a fixed thread count the result is bitwise
 // reproducible run to run (static schedules, per-particle writes, fixed summation order).
 
+#include "common/protocol.hpp"
+
 #include <chrono>
 #include <memory>
 #include <string>
@@ -142,6 +144,13 @@ public:
   Vec2 domain_max() const { return dom_hi_; }
   /// Approximate heap bytes held by the solver.
   std::size_t memory_bytes() const;
+
+  /// Checkpoints (issue 7): everything the rest of the run depends on (step index; position,
+  /// velocity, pressure, number density, free-surface flag and prescribed boundary motion of
+  /// every particle). restore_state() on a solver built from the same scene continues the run
+  /// to the last bit; a state of another scene (particle count) is refused.
+  void save_state(protocol::Writer& w) const;
+  void restore_state(protocol::Reader& r);
 
 private:
   void search();

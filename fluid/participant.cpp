@@ -1,6 +1,7 @@
 #include "fluid/participant.hpp"
 
 #include "common/case_reader.hpp"
+#include "common/checkpoint.hpp"
 #include "common/error.hpp"
 #include "common/protocol.hpp"
 #include "common/transport.hpp"
@@ -48,17 +49,39 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
     if (!accepted) return 0;  // stopped before the run began
     const protocol::Welcome welcome = *accepted;
     const long every = scene.time.output_every();
-
-    FluidOutput out((std::filesystem::path(out_dir) / "fluid.h5").string(), scene, solver);
-    out.sample_probes();
-    out.snapshot();
+    const auto start = static_cast<std::uint64_t>(welcome.start_window);
+    if (start > 0) {  // resume: the state at the start of window `start`
+      const std::string saved = checkpoint::load(out_dir, "fluid", start);
+      protocol::Reader r(saved, "fluid checkpoint");
+      solver.restore_state(r);
+      r.finish();
+      FSI_CHECK(solver.step_index() == static_cast<long>(start) * welcome.k,
+                "fluid checkpoint of window " << start << " holds step " << solver.step_index()
+                                              << ", expected " << start * welcome.k);
+      spdlog::info("resumed at window {} (t = {} s)", start, solver.time());
+    }
+    FluidOutput out((std::filesystem::path(out_dir) / "fluid.h5").string(), scene, solver, start > 0);
+    if (start == 0) {
+      out.sample_probes();
+      out.snapshot();
+    }
     const std::size_t n = ids.size();
     std::vector<Vec2> d(n), v(n), a(n);
     const bool with_acceleration = scene.coupling.extrapolation == "acceleration";
     std::vector<double> sum_p(n);
-    for (std::uint64_t w = 0;; ++w) {
+    for (std::uint64_t w = start;; ++w) {
       window = w;
-      const protocol::Frame f = receive();
+      protocol::Frame f = receive();
+      if (f.header.type == protocol::MessageType::Checkpoint) {
+        FSI_CHECK(f.header.window == w, "Checkpoint for window " << f.header.window << ", expected " << w);
+        out.file().flush();  // everything up to this window is on disk before the state is
+        protocol::Writer state;
+        solver.save_state(state);
+        checkpoint::save(out_dir, "fluid", w, state);
+        link.send(protocol::encode_reason(protocol::MessageType::CheckpointDone, w,
+                                          checkpoint::file(out_dir, "fluid", w).string()));
+        f = receive();
+      }
       if (f.header.type == protocol::MessageType::Stop) {
         spdlog::info("stop: {}", protocol::decode_reason(f));
         break;

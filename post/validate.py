@@ -169,19 +169,15 @@ def fluid_roll(args):
 
 
 def coupling(args):
-    ref_out = os.path.join(args.out, "lateral-wall-hydrostatic")
-    launch("cases/lateral-wall-hydrostatic", ref_out)
-    with open(os.path.join(ref_out, "summary.json")) as f:
-        static = json.load(f)["figures"]["S1_m"]
+    """The coupled still-water checks of the CI suite (tests/coupled/check_elastic_tank.py), over
+    the case's full 1 s with S1 averaged over 0.5-1 s instead of the CI's 0.6 s run."""
+    script = os.path.join(ROOT, "tests", "coupled", "check_elastic_tank.py")
     for k in (1, 2, 5):
-        out = os.path.join(args.out, f"elastic-tank-hydrostatic-k{k}")
-        if launch("cases/elastic-tank-hydrostatic", out, [f"coupling.k={k}"]) != 0:
-            check(f"coupling hydrostatic k={k}", False, "the run failed")
-            continue
-        t, d = series(os.path.join(out, "structure.h5"), "S1", "displacement")
-        settled = d[t > t[-1] - 0.2].mean()
-        check(f"coupling hydrostatic k={k} S1", abs(settled - static) <= 0.05 * abs(static),
-              f"{1e3 * settled:.3f} mm vs standalone {1e3 * static:.3f} mm (5 %)")
+        rc = subprocess.run(["/usr/bin/python3", script, "--bin", os.path.join(ROOT, "build", "bin"),
+                             "--cases", os.path.join(ROOT, "cases"),
+                             "--work", os.path.join(args.out, f"elastic-tank-hydrostatic-k{k}"),
+                             "--k", str(k), "--end", "1.0", "--measure-from", "0.5", "hydrostatic"]).returncode
+        check(f"coupling hydrostatic k={k} S1", rc == 0, "within 5 % of the standalone beam (script above)")
 
 
 def coupling_roll(args):

@@ -1,6 +1,7 @@
 #include "structure/participant.hpp"
 
 #include "common/case_reader.hpp"
+#include "common/checkpoint.hpp"
 #include "common/error.hpp"
 #include "common/protocol.hpp"
 #include "common/transport.hpp"
@@ -41,7 +42,8 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
     const double dt_s = welcome.dt_fluid_s * static_cast<double>(welcome.k);
     const long every = scene.time.output_every();
 
-    StructureOutput out((std::filesystem::path(out_dir) / "structure.h5").string(), scene, model);
+    const auto start = static_cast<std::uint64_t>(welcome.start_window);
+    const double t_start = static_cast<double>(start * welcome.k) * welcome.dt_fluid_s;
     const Vec2 g = scene.gravity;
     solver->set_initial_conditions(Eigen::VectorXd::Zero(model.nodal_size()),
                                    Eigen::VectorXd::Zero(model.nodal_size()),
@@ -57,13 +59,41 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
       r.compute_s = compute_s;
       link.send(protocol::encode(r));
     };
-    out.sample(0.0, solver->state(), solver->energy());
-    out.snapshot(0.0, solver->state());
-    reply(0, 0.0);  // the initial state, for the first window's kinematics
+    // The checkpoint is read before the results file is opened (and cut back to it), so that a
+    // bad checkpoint leaves the results as they were.
+    if (start > 0) {  // resume: the state at the start of window `start`
+      const std::string saved = checkpoint::load(out_dir, "structure", start);
+      protocol::Reader r(saved, "structure checkpoint");
+      const std::string was = r.str("solver");
+      FSI_CHECK(was == solver->name(), "structure checkpoint of window " << start << " was written by "
+                                           << was << ", this run uses " << solver->name());
+      solver->restore_state(r.f64s("state"));
+      r.finish();
+      spdlog::info("resumed at window {} (t = {} s)", start, t_start);
+    }
+    StructureOutput out((std::filesystem::path(out_dir) / "structure.h5").string(), scene, model,
+                        start > 0 ? t_start : -1.0);
+    if (start == 0) {
+      out.sample(0.0, solver->state(), solver->energy());
+      out.snapshot(0.0, solver->state());
+    }
+    reply(start, 0.0);  // the initial (or restored) state, for the first window's kinematics
 
-    for (std::uint64_t w = 0;; ++w) {
+    for (std::uint64_t w = start;; ++w) {
       window = w;
-      const protocol::Frame f = receive();
+      protocol::Frame f = receive();
+      if (f.header.type == protocol::MessageType::Checkpoint) {
+        FSI_CHECK(f.header.window == w, "Checkpoint for window " << f.header.window << ", expected "
+                                                                 << w);
+        out.file().flush();  // everything up to this window is on disk before the state is
+        protocol::Writer state;
+        state.str(solver->name());
+        state.f64s(solver->save_state());
+        checkpoint::save(out_dir, "structure", w, state);
+        link.send(protocol::encode_reason(protocol::MessageType::CheckpointDone, w,
+                                          checkpoint::file(out_dir, "structure", w).string()));
+        f = receive();
+      }
       if (f.header.type == protocol::MessageType::Stop) {
         spdlog::info("stop: {}", protocol::decode_reason(f));
         break;

@@ -5,8 +5,10 @@
 namespace fsi::structure {
 
 StructureOutput::StructureOutput(const std::string& path, const Case& scene,
-                                 const FrameModel& model)
-    : model_(model), out_(path, scene, "structure") {
+                                 const FrameModel& model, double resume_at_s)
+    : model_(model),
+      out_(resume_at_s >= 0.0 ? ResultsFile(path, scene, "structure", resume_at_s)
+                              : ResultsFile(path, scene, "structure")) {
   const auto& mesh = model.mesh();
   std::vector<double> nodes, elements;
   for (const auto& x : mesh.nodes) nodes.insert(nodes.end(), {x.x(), x.y()});

@@ -15,7 +15,10 @@ namespace fsi::structure {
 
 class StructureOutput {
 public:
-  StructureOutput(const std::string& path, const Case& scene, const FrameModel& model);
+  /// `resume_at_s` >= 0: continue the existing file of a run restored from a checkpoint at that
+  /// time (later samples are dropped and written again).
+  StructureOutput(const std::string& path, const Case& scene, const FrameModel& model,
+                  double resume_at_s = -1.0);
   /// Samples every probe and the energy at time t [s].
   void sample(double t, const NodalState& state, double energy_j);
   /// Writes a deformed-shape snapshot and flushes the file.

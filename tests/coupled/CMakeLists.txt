@@ -18,3 +18,8 @@ add_test(NAME coupled.python-structure
          COMMAND ${FSI_SYSTEM_PYTHON} ${script} --bin $<TARGET_FILE_DIR:fsi-coupler> --cases ${cases}
                  --work ${CMAKE_CURRENT_BINARY_DIR}/python --k 1 python)
 set_tests_properties(${coupled_tests} coupled.python-structure PROPERTIES LABELS coupled TIMEOUT 900)
+# Checkpoint and restart (issue 7): kill -9 of each process in turn, --resume, bitwise equal.
+add_test(NAME coupled.restart
+         COMMAND ${FSI_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_restart.py
+                 --bin $<TARGET_FILE_DIR:fsi-coupler> --cases ${cases} --work ${CMAKE_CURRENT_BINARY_DIR}/restart)
+set_tests_properties(coupled.restart PROPERTIES LABELS coupled TIMEOUT 900)

@@ -2,13 +2,15 @@
 """Integration tests of the real three processes on localhost: the elastic tank in still water.
 
     check_elastic_tank.py --bin BUILD/bin --cases CASES_DIR --work DIR CHECK [--k K]
+                          [--end SECONDS --measure-from SECONDS]
 
 CHECK is one of
   hydrostatic  `cases/elastic-tank-hydrostatic` (fsi-coupler, fsi-fluid, fsi-structure) with
                coupling.k = K: the left wall's mid-height deflection S1, averaged over
                [0.3, 0.6] s of a 0.6 s run (time.end = 0.6; the case runs 1 s), is within 5 % of the same beam under the hydrostatic load
                solved standalone by fsi-structure (`cases/lateral-wall-hydrostatic`, 4.477 mm).
-               Tolerance and reference: issue 4, acceptance (a) and (b).
+               Tolerance and reference: issue 4, acceptance (a) and (b). `./fsi validate
+               coupling` runs the case's full 1 s (--end 1 --measure-from 0.5).
   python       the same with tests/participants/python_structure.py in place of fsi-structure
                (structure.command): the protocol implemented outside C++ couples with the real
                fluid and gives the same static deflection within the same 5 % (acceptance (c)).
@@ -62,6 +64,9 @@ def main():
     ap.add_argument("--cases", required=True, type=Path)
     ap.add_argument("--work", required=True, type=Path)
     ap.add_argument("--k", type=int, default=1)
+    ap.add_argument("--end", type=float, default=END_S, help="time.end of the coupled run [s]")
+    ap.add_argument("--measure-from", type=float, default=MEASURE_FROM_S,
+                    help="S1 is averaged from this time to the end [s]")
     ap.add_argument("check", choices=["hydrostatic", "python"])
     a = ap.parse_args()
     a.work.mkdir(parents=True, exist_ok=True)
@@ -70,7 +75,7 @@ def main():
     _, d = s1(a.work / "standalone")
     reference = float(d[-1])
 
-    overrides = [f"coupling.k={a.k}", f"time.end={END_S}"]
+    overrides = [f"coupling.k={a.k}", f"time.end={a.end}"]
     if a.check == "python":
         overrides.append(f'structure.command="{PY_STRUCTURE}"')
     out = a.work / f"coupled-{a.check}-k{a.k}"
@@ -79,11 +84,11 @@ def main():
         t, d = python_s1(out)
     else:
         t, d = s1(out)
-    m = t >= MEASURE_FROM_S
+    m = t >= a.measure_from
     mean = float(d[m].mean())
     ratio = mean / reference
     ok = abs(ratio - 1.0) <= TOLERANCE
-    print(f"{'ok  ' if ok else 'FAIL'}  {a.check} k = {a.k}: S1 mean over t >= {MEASURE_FROM_S} s "
+    print(f"{'ok  ' if ok else 'FAIL'}  {a.check} k = {a.k}: S1 mean over t >= {a.measure_from} s "
           f"{mean * 1e3:.3f} mm (std {d[m].std() * 1e3:.3f} mm), standalone {reference * 1e3:.3f} mm, "
           f"ratio {ratio:.4f} (tolerance {TOLERANCE:.0%}); wall {summary.get('wall_time_s', 0):.1f} s")
     return 0 if ok else 1

@@ -1,4 +1,5 @@
 // Wire protocol (common/protocol.hpp): round trips and every kind of malformed message.
+#include "tests/error_of.hpp"
 #include "common/error.hpp"
 #include "common/protocol.hpp"
 
@@ -10,15 +11,9 @@
 namespace protocol = fsi::protocol;
 using protocol::MessageType;
 
+using fsi::test::error_of;
+
 namespace {
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const fsi::Error& e) {
-    return e.what();
-  }
-  return "<no error>";
-}
 protocol::Frame frame_of(const std::string& bytes) {
   return protocol::decode_frame(bytes.data(), bytes.size(), "test");
 }
@@ -65,7 +60,7 @@ TEST(Protocol, MalformedFramesAreRejectedNamingTheField) {
   bad = good;
   bad[4] = 9;
   EXPECT_EQ(error_of([&] { frame_of(bad); }),
-            "message from test: field version is 9, this build speaks 1");
+            "message from test: field version is 9, this build speaks 2");
   bad = good;
   bad[6] = 99;
   EXPECT_EQ(error_of([&] { frame_of(bad); }),
@@ -99,4 +94,20 @@ TEST(Protocol, MalformedFramesAreRejectedNamingTheField) {
                   frame_of(protocol::encode_frame(MessageType::FluidResult, 1, short_payload)), 2);
             }),
             "message FluidResult: field mean_pressure truncated (needs 16 bytes, 8 left)");
+}
+
+// Protocol version 2: the Welcome's start_window (resume) must lie inside the run.
+TEST(Protocol, WelcomeCarriesTheResumeWindow) {
+  protocol::Welcome w;
+  w.dt_fluid_s = 1e-4;
+  w.k = 2;
+  w.windows = 10;
+  w.start_window = 4;
+  EXPECT_EQ(protocol::decode_welcome(frame_of(protocol::encode(w))).start_window, 4);
+  w.start_window = 10;
+  EXPECT_EQ(error_of([&] { protocol::decode_welcome(frame_of(protocol::encode(w))); }),
+            "message Welcome: field start_window 10 must be in [0, windows = 10)");
+  const auto ck = frame_of(protocol::encode_frame(MessageType::Checkpoint, 7, ""));
+  EXPECT_EQ(ck.header.type, MessageType::Checkpoint);
+  EXPECT_EQ(ck.header.window, 7u);
 }

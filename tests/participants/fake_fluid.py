@@ -88,7 +88,7 @@ def run(args, state):
 
     link.send(fsip.FluidHello(SOLVER, l0, l0, dt, steps, ref.ravel(), normals.ravel(),
                               lengths).encode())
-    welcome = fsip.receive_welcome(link, timeout)
+    welcome = fsip.receive_welcome(link, timeout, ROLE)
     if abs(welcome.dt_fluid - dt) > 1e-12 * dt or welcome.k * welcome.windows != steps:
         raise fsip.ProtocolError(f"Welcome: dt_fluid {welcome.dt_fluid} s, k {welcome.k}, "
                                  f"windows {welcome.windows} do not make the case's {steps} "
@@ -98,9 +98,8 @@ def run(args, state):
 
     window, force = 0, (0.0, 0.0)
     while True:
-        f = link.receive(timeout)
-        if f.type == fsip.MessageType.Stop:
-            fsip.log(ROLE, f"stop: {fsip.decode_reason(f)}")
+        f = fsip.receive_window(link, timeout, ROLE)
+        if f is None:
             break
         t0 = time.perf_counter()
         adv = fsip.decode_fluid_advance(f, npart)

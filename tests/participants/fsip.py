@@ -1,4 +1,4 @@
-"""fsip: a small Python implementation of the FSIP wire protocol, version 1 (docs/protocol.md).
+"""fsip: a small Python implementation of the FSIP wire protocol, version 2 (docs/protocol.md).
 
 Shared by python_structure.py (a real structural participant) and fake_fluid.py (a FAKE fluid for
 protocol tests). Needs Debian's Python 3.11 with python3-zmq and python3-numpy
@@ -35,7 +35,7 @@ from pathlib import Path
 import numpy as np
 
 MAGIC = b"FSIP"
-VERSION = 1
+VERSION = 2
 HEADER_SIZE = 24
 MAX_PAYLOAD = 256 << 20  # bytes
 MAX_STRING = 4096  # bytes
@@ -77,6 +77,8 @@ class MessageType(enum.IntEnum):
     FluidResult = 11
     StructureAdvance = 20
     StructureResult = 21
+    Checkpoint = 30
+    CheckpointDone = 31
     Stop = 40
     Failed = 41
 
@@ -374,22 +376,27 @@ class Welcome:
     dt_fluid: float  # [s]
     k: int
     windows: int
+    start_window: int = 0  # > 0: resume from the checkpoint of that window
 
     def encode(self) -> bytes:
         w = Writer("Welcome")
         w.f64(self.dt_fluid, "dt_fluid")
         w.i64(self.k)
         w.i64(self.windows)
+        w.i64(self.start_window)
         return encode_frame(MessageType.Welcome, 0, w.bytes())
 
 
 def decode_welcome(f: Frame) -> Welcome:
     _expect(f, MessageType.Welcome)
     r = Reader(f.payload, "Welcome")
-    m = Welcome(r.f64("dt_fluid"), r.i64("k"), r.i64("windows"))
+    m = Welcome(r.f64("dt_fluid"), r.i64("k"), r.i64("windows"), r.i64("start_window"))
     r.finish()
     if not (m.dt_fluid > 0 and m.k >= 1 and m.windows >= 1):
         raise ProtocolError("message Welcome: fields dt_fluid, k and windows must be positive")
+    if not 0 <= m.start_window < m.windows:
+        raise ProtocolError(f"message Welcome: field start_window {m.start_window} must be in "
+                            f"[0, windows = {m.windows})")
     return m
 
 
@@ -568,14 +575,34 @@ class Link:
         self._ctx.term()
 
 
-def receive_welcome(link: Link, timeout_s: float) -> Welcome:
-    """Waits for the handshake's answer: Welcome, or Reject (raises Rejected), or Stop."""
+NO_CHECKPOINTS = ("keeps no checkpoints (the Python participants implement protocol version 2 "
+                  "without Checkpoint); run without time.checkpoint_interval and --resume")
+
+
+def receive_welcome(link: Link, timeout_s: float, role: str) -> Welcome:
+    """Waits for the handshake's answer: Welcome, or Reject (raises Rejected), or Stop. A resume
+    (start_window > 0) is refused: these participants keep no checkpoints."""
     f = link.receive(timeout_s)
     if f.type == MessageType.Reject:
         raise Rejected(f"the coupler refused the handshake: {decode_reason(f)}")
     if f.type == MessageType.Stop:
         raise Stopped(decode_reason(f))
-    return decode_welcome(f)
+    m = decode_welcome(f)
+    if m.start_window > 0:
+        raise FsipError(f"{role} cannot resume at window {m.start_window}: it {NO_CHECKPOINTS}")
+    return m
+
+
+def receive_window(link: Link, timeout_s: float, role: str):
+    """The next window's message, or None after a Stop (logged). A Checkpoint request is an
+    error: these participants keep no checkpoints."""
+    f = link.receive(timeout_s)
+    if f.type == MessageType.Stop:
+        log(role, f"stop: {decode_reason(f)}")
+        return None
+    if f.type == MessageType.Checkpoint:
+        raise FsipError(f"{role} was asked for a checkpoint at window {f.window}: it {NO_CHECKPOINTS}")
+    return f
 
 
 # ---- Command line and case ------------------------------------------------------------------

@@ -226,7 +226,7 @@ def run(args, state):
     link.send(fsip.StructureHello(SOLVER, model.nodes.ravel(), model.elements.ravel(),
                                   model.element_beam, [b.name for b in beams],
                                   np.array([b.width for b in beams])).encode())
-    welcome = fsip.receive_welcome(link, timeout)
+    welcome = fsip.receive_welcome(link, timeout, ROLE)
     dt_s = welcome.dt_fluid * welcome.k
     fsip.log(ROLE, f"{SOLVER}: {nn} nodes, {len(model.free)} DOFs; {welcome.windows} windows "
                    f"of dt_s = {dt_s:g} s")
@@ -244,9 +244,8 @@ def run(args, state):
     u = np.zeros(3 * nn)
     window = 0
     while True:
-        f = link.receive(timeout)
-        if f.type == fsip.MessageType.Stop:
-            fsip.log(ROLE, f"stop: {fsip.decode_reason(f)}")
+        f = fsip.receive_window(link, timeout, ROLE)
+        if f is None:
             break
         t0 = time.perf_counter()
         adv = fsip.decode_structure_advance(f, nn)

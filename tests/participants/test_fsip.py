@@ -20,7 +20,7 @@ import fake_fluid  # noqa: E402
 import python_structure  # noqa: E402
 
 
-def frame_bytes(mtype, payload, window=0, magic=b"FSIP", version=1, size=None):
+def frame_bytes(mtype, payload, window=0, magic=b"FSIP", version=2, size=None):
     size = len(payload) if size is None else size
     return struct.pack("<4sHHQQ", magic, version, mtype, window, size) + payload
 
@@ -35,7 +35,7 @@ class FrameTest(unittest.TestCase):
         self.assertEqual(fsip.decode_frame(ok, "x").type, fsip.MessageType.Stop)
         for bad, what in [(ok[:23], "header truncated"),
                           (frame_bytes(40, b"", magic=b"FSIQ"), "field magic"),
-                          (frame_bytes(40, b"", version=2), "field version is 2"),
+                          (frame_bytes(40, b"", version=1), "field version is 1"),
                           (frame_bytes(5, b""), "field type 5"),
                           (frame_bytes(40, b"", size=1), "payload_size says 1"),
                           (frame_bytes(40, b"", size=(256 << 20) + 1), "exceeds the limit")]:
@@ -118,6 +118,9 @@ class MessageTest(unittest.TestCase):
             fsip.decode_fluid_hello(fsip.decode_frame(h.encode(), "x"))
         w = fsip.Welcome(1e-4, 5, 20)
         self.assertEqual(fsip.decode_welcome(fsip.decode_frame(w.encode(), "x")), w)
+        w.start_window = 20  # must lie inside the run
+        with self.assertRaisesRegex(fsip.ProtocolError, "field start_window 20"):
+            fsip.decode_welcome(fsip.decode_frame(w.encode(), "x"))
         res = fsip.FluidResult(0, np.array([1.0, 0.0]), 1.0, 2.0, 0.0)
         self.assertEqual(fsip.decode_fluid_result(fsip.decode_frame(res.encode(), "x"), 2)
                          .force_y, 2.0)

@@ -1,5 +1,6 @@
 // Frame model: node/DOF bookkeeping of joints and supports, joint errors, the nodal <-> reduced
 // maps, and the resultants of the prescribed loads (exact, round-off tolerances).
+#include "tests/error_of.hpp"
 #include "structure/frame_model.hpp"
 
 #include "beams.hpp"
@@ -13,16 +14,10 @@ using namespace fsi;
 using namespace fsi::structure;
 using namespace fsi::structure::test;
 
+using fsi::test::error_of;
+
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const fsi::Error& e) {
-    return e.what();
-  }
-  return "(no fsi::Error thrown)";
-}
 
 /// L-frame: column (0,0)-(0,h), beam (0,h)-(b,h).
 std::vector<BeamSpec> l_frame(Support base) {

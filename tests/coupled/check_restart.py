@@ -1,0 +1,134 @@
+#!/usr/bin/python3
+"""Checkpoint and restart of a coupled run (issue 7): kill -9 each process in turn, resume.
+
+    check_restart.py --bin BUILD/bin --cases CASES_DIR --work DIR
+
+`cases/elastic-tank-hydrostatic` (real fsi-coupler, fsi-fluid, fsi-structure on localhost), cut
+to 0.1 s (500 windows of k = 1) with a checkpoint every 0.02 s (100 windows):
+  1. runs it uninterrupted;
+  2. for each of fsi-fluid, fsi-structure and fsi-coupler: starts it again, kills that process
+     with SIGKILL 0.4 s after the first checkpoint is committed (checkpoint/latest; by then
+     samples past it have been flushed, which the resume must drop and write again), checks that
+     the launcher exits non-zero, that every HDF5 file still opens, then resumes with
+     `fsi-coupler launch --resume` and checks that the run completes;
+  3. asserts that every dataset of fluid.h5, structure.h5 and coupling.h5 of the resumed run
+     equals the uninterrupted run's to the last bit (same thread count: OMP_NUM_THREADS=1), the
+     wall-clock fields of coupling.h5 (latency, compute times) excepted.
+Acceptance of issue 7: "A resumed run matches the uninterrupted run: probe histories identical
+to the last bit at the same thread count (a test asserts it after a kill -9 of each process in
+turn)."
+"""
+
+import argparse
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from check_elastic_tank import launch
+
+SETS = ["time.end=0.1", "time.checkpoint_interval=0.02", "time.output_interval=0.01"]
+WALL_CLOCK = ("latency", "fluid_compute", "structure_compute")
+ENV = {**os.environ, "OMP_NUM_THREADS": "1"}
+
+
+def datasets(path):
+    out = {}
+    with h5py.File(path) as f:
+        f.visititems(lambda n, o: out.__setitem__(n, o[()]) if isinstance(o, h5py.Dataset) else None)
+    return out
+
+
+def differences(a, b):
+    bad = []
+    for name in ("fluid.h5", "structure.h5", "coupling.h5"):
+        da, db = datasets(a / name), datasets(b / name)
+        for key, x in da.items():
+            if key.rsplit("/", 1)[-1] in WALL_CLOCK:
+                continue
+            y = db.get(key)
+            if y is None or x.shape != y.shape or not np.array_equal(x, y):
+                bad.append(f"{name}:{key} {x.shape} vs {None if y is None else y.shape}")
+    return bad
+
+
+def child_pid(parent, name):
+    """The pid of `name` started by `parent` (from /proc)."""
+    for d in Path("/proc").iterdir():
+        if not d.name.isdigit():
+            continue
+        try:
+            stat = (d / "stat").read_text()
+            comm = stat[stat.index("(") + 1:stat.rindex(")")]
+            ppid = int(stat[stat.rindex(")") + 2:].split()[1])
+        except (OSError, ValueError):
+            continue
+        if ppid == parent and comm == name[:15]:
+            return int(d.name)
+    return None
+
+
+def kill_and_resume(bin_dir, case, out, victim):
+    shutil.rmtree(out, ignore_errors=True)
+    cmd = [str(bin_dir / "fsi-coupler"), "launch", str(case), "--out", str(out)]
+    for s in SETS:
+        cmd += ["--set", s]
+    p = subprocess.Popen(cmd, env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 300
+    while not (out / "checkpoint" / "latest").exists():
+        if p.poll() is not None or time.monotonic() > deadline:
+            sys.exit(f"FAIL  {victim}: the run ended (exit {p.returncode}) before its first checkpoint")
+        time.sleep(0.02)
+    time.sleep(0.4)  # into the next output interval: samples past the checkpoint reach the files
+    pid = p.pid if victim == "fsi-coupler" else child_pid(p.pid, victim)
+    if pid is None:
+        sys.exit(f"FAIL  {victim}: process not found")
+    os.kill(pid, signal.SIGKILL)
+    rc = p.wait(timeout=60)
+    if victim == "fsi-coupler":  # its participants notice that their parent has gone
+        time.sleep(6)
+    elif rc == 0:
+        sys.exit(f"FAIL  {victim} killed: the launcher exited 0")
+    for name in ("fluid.h5", "structure.h5", "coupling.h5"):
+        datasets(out / name)  # raises if a file does not open or read
+    r = subprocess.run([str(bin_dir / "fsi-coupler"), "launch", "--resume", str(out)], env=ENV,
+                       capture_output=True, text=True, timeout=600)
+    if r.returncode != 0:
+        print(r.stdout[-2000:], r.stderr[-2000:])
+        sys.exit(f"FAIL  {victim} killed: the resume exited {r.returncode}")
+    resumed_at = (out / "checkpoint" / "latest").read_text().strip()
+    return rc, resumed_at, r.stdout
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--bin", required=True, type=Path)
+    ap.add_argument("--cases", required=True, type=Path)
+    ap.add_argument("--work", required=True, type=Path)
+    a = ap.parse_args()
+    a.work.mkdir(parents=True, exist_ok=True)
+    case = a.cases / "elastic-tank-hydrostatic" / "case.toml"
+    full = a.work / "uninterrupted"
+    os.environ["OMP_NUM_THREADS"] = "1"
+    launch(a.bin, case, full, SETS)
+    failed = 0
+    for victim in ("fsi-fluid", "fsi-structure", "fsi-coupler"):
+        out = a.work / f"killed-{victim}"
+        rc, at, log = kill_and_resume(a.bin, case, out, victim)
+        resumed = [line for line in log.splitlines() if "resuming at window" in line]
+        bad = differences(full, out)
+        failed += bool(bad)
+        print(f"{'FAIL' if bad else 'ok  '}  {victim} killed (launcher exit {rc}), "
+              f"{resumed[0].strip() if resumed else 'no resume line'}; "
+              f"{'identical to the uninterrupted run' if not bad else 'differs: ' + '; '.join(bad[:5])}")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

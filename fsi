@@ -27,6 +27,8 @@ usage: ./fsi <command> [options]
   plot RESULTS_DIR                                 redraw the plots of a run
   bench [fluid|structure|coupling|all] [options]   speed figures (medians, with the machine)
   validate [structure|fluid|...|coupling-roll|all] long validation runs against references
+  study CASE --vary KEY=V1,V2,... [--set K=V] [--reference DIR|finest] [--jobs N] [--out DIR]
+                                                   accuracy against cost over a grid of variants
 USAGE
 }
 
@@ -122,7 +124,7 @@ $(usage)" ;;
     [[ $# -eq 1 ]] || die "plot needs RESULTS_DIR"
     exec "$PY" "$ROOT/post/plot.py" "$1"
     ;;
-  bench|validate)
+  bench|validate|study)
     ensure_packages
     mkdir -p "$ROOT/build"
     build "$ROOT/build"

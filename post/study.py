@@ -1,0 +1,327 @@
+"""./fsi study CASE --vary KEY=V1,V2,... [--vary ...] [--set KEY=VALUE]...
+               [--reference RUN_DIR|finest] [--jobs N] [--out DIR]
+
+What accuracy costs in time: runs every combination of the --vary values (the grid), records
+each run's wall time, steps, particles and peak memory, and measures its accuracy against a
+reference run:
+  - every pressure probe (fluid.h5 /probes/<name>/pressure): relative L2 error of the history
+    (interpolated onto the reference's times over the common span), relative error of the peak,
+    and the timing error of the peak (impact timing) [s];
+  - every displacement probe (structure.h5 /probes/<name>/displacement): relative error of the
+    amplitude (max |d|) and of the dominant frequency (largest amplitude-spectrum peak above
+    0 Hz, parabolic interpolation between bins).
+The reference is RUN_DIR (a results folder of the same case) or "finest": the variant with the
+smallest value of every varied key (l0, dt, k, tolerances: smaller is finer; a varied key with
+non-numeric values needs an explicit --reference). Runs already completed under OUT/runs/ with
+the same overrides are kept and not run again (a study resumes).
+
+Writes OUT/study.csv, OUT/study.md (table; with three or more l0 values also the observed order
+of convergence and the grid-convergence index of each pressure probe's peak, Roache's GCI with
+safety factor 1.25) and OUT/pareto.png (error against wall time, log-log, the Pareto front
+highlighted). Default OUT: results/study-<case>.
+"""
+
+import argparse
+import csv
+import itertools
+import json
+import math
+import os
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+
+import h5py
+import numpy as np
+
+from bench import machine  # post/bench.py: CPU, cores, memory, kernel
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+BIN = os.path.join(ROOT, "build", "bin")
+GCI_SAFETY = 1.25  # Roache (1998), three-grid studies
+
+
+# ---- the grid --------------------------------------------------------------------------------
+
+def parse_vary(items):
+    grid = []
+    for item in items:
+        if "=" not in item:
+            sys.exit(f"study: --vary {item!r}: expected KEY=V1,V2,... (e.g. --vary fluid.l0=0.005,0.004)")
+        key, values = item.split("=", 1)
+        vals = [v for v in values.split(",") if v != ""]
+        if not key or not vals:
+            sys.exit(f"study: --vary {item!r}: needs a key and at least one value")
+        grid.append((key, vals))
+    if not grid:
+        sys.exit("study: give at least one --vary KEY=V1,V2,...")
+    return grid
+
+
+def variants(grid):
+    keys = [k for k, _ in grid]
+    for combo in itertools.product(*[v for _, v in grid]):
+        yield dict(zip(keys, combo))
+
+
+def run_name(variant):
+    return ",".join(f"{k}={v}" for k, v in variant.items()).replace("/", "_")
+
+
+def as_number(v):
+    try:
+        return float(v)
+    except ValueError:
+        return None
+
+
+# ---- running ---------------------------------------------------------------------------------
+
+def completed(out, overrides):
+    try:
+        with open(os.path.join(out, "summary.json")) as f:
+            if json.load(f).get("status") != "completed":
+                return False
+        with open(os.path.join(out, "study-run.json")) as f:
+            return json.load(f)["overrides"] == overrides
+    except (OSError, ValueError, KeyError):
+        return False
+
+
+def run_variant(case, out, overrides):
+    """Runs one variant through the launcher (unless already done); returns its record."""
+    record_path = os.path.join(out, "study-run.json")
+    if completed(out, overrides):
+        with open(record_path) as f:
+            return json.load(f) | {"reused": True}
+    cmd = [os.path.join(BIN, "fsi-coupler"), "launch", case, "--out", out]
+    for s in overrides:
+        cmd += ["--set", s]
+    log = out + ".log"
+    with open(log, "w") as lf:
+        p = subprocess.Popen(cmd, cwd=ROOT, stdout=lf, stderr=subprocess.STDOUT)
+        _, status, usage = os.wait4(p.pid, 0)  # this child's own peak RSS (largest process)
+    rc = os.waitstatus_to_exitcode(status)
+    if rc != 0:
+        return {"overrides": overrides, "failed": f"exit {rc} (log: {log})"}
+    with open(os.path.join(out, "summary.json")) as f:
+        s = json.load(f)
+    rec = {"overrides": overrides, "wall_time_s": s["wall_time_s"], "steps": s["steps"],
+           "simulated_time_s": s["simulated_time_s"],
+           "particles": s.get("counts", {}).get("particles"), "peak_rss_mb": usage.ru_maxrss / 1024.0}
+    with open(record_path, "w") as f:
+        json.dump(rec, f, indent=1)
+    return rec
+
+
+# ---- accuracy --------------------------------------------------------------------------------
+
+def probes(run_dir):
+    """{name: (kind, t, values)} of every pressure and displacement probe of a run."""
+    out = {}
+    for fname, quantity, kind in (("fluid.h5", "pressure", "pressure"),
+                                  ("structure.h5", "displacement", "displacement")):
+        path = os.path.join(run_dir, fname)
+        if not os.path.exists(path):
+            continue
+        with h5py.File(path, "r") as f:
+            for name, g in f.get("probes", {}).items():
+                if quantity in g and "time" in g:
+                    out[name] = (kind, g["time"][()], g[quantity][()])
+    return out
+
+
+def dominant_frequency(t, d):
+    """Largest amplitude-spectrum peak above 0 Hz [Hz], parabolic interpolation in the bins."""
+    if len(t) < 8:
+        return float("nan")
+    dt = (t[-1] - t[0]) / (len(t) - 1)
+    a = np.abs(np.fft.rfft((d - d.mean()) * np.hanning(len(d))))
+    k = 1 + int(np.argmax(a[1:]))
+    if 1 <= k < len(a) - 1:
+        y0, y1, y2 = a[k - 1], a[k], a[k + 1]
+        den = y0 - 2 * y1 + y2
+        k = k + (0.5 * (y0 - y2) / den if den != 0 else 0.0)
+    return k / (len(d) * dt)
+
+
+def errors(run, ref):
+    """Accuracy figures of `run` against `ref` (both from probes()); keys probe.metric."""
+    e = {}
+    for name, (kind, tr, vr) in ref.items():
+        if name not in run:
+            continue
+        _, t, v = run[name]
+        lo, hi = max(t[0], tr[0]), min(t[-1], tr[-1])
+        m = (tr >= lo) & (tr <= hi)
+        if m.sum() < 2:
+            continue
+        vi = np.interp(tr[m], t, v)
+        if kind == "pressure":
+            norm = np.linalg.norm(vr[m])
+            e[f"{name}.l2"] = float(np.linalg.norm(vi - vr[m]) / norm) if norm > 0 else float("nan")
+            pr, p = vr[m].max(), v[(t >= lo) & (t <= hi)].max()
+            e[f"{name}.peak"] = float((p - pr) / pr) if pr != 0 else float("nan")
+            e[f"{name}.peak_time_s"] = float(t[(t >= lo) & (t <= hi)][np.argmax(v[(t >= lo) & (t <= hi)])]
+                                             - tr[m][np.argmax(vr[m])])
+        else:
+            ar, a = np.abs(vr[m]).max(), np.abs(vi).max()
+            e[f"{name}.amplitude"] = float((a - ar) / ar) if ar != 0 else float("nan")
+            fr, f = dominant_frequency(tr[m], vr[m]), dominant_frequency(tr[m], vi)
+            e[f"{name}.frequency"] = float((f - fr) / fr) if fr else float("nan")
+    return e
+
+
+def observed_order(h, f):
+    """Observed order p and GCI of the finest value from three (h, f) with h1 < h2 < h3
+    (Roache 1998; Celik et al. 2008 fixed-point form for a non-constant refinement ratio)."""
+    (h1, f1), (h2, f2), (h3, f3) = sorted(zip(h, f))
+    r21, r32 = h2 / h1, h3 / h2
+    e21, e32 = f2 - f1, f3 - f2
+    if e21 == 0 or e32 == 0 or e32 / e21 <= 0:
+        return float("nan"), float("nan")  # oscillatory or converged: no order
+    s = 1.0
+    p = abs(math.log(abs(e32 / e21))) / math.log(r21)
+    for _ in range(100):
+        q = math.log((r21 ** p - s) / (r32 ** p - s))
+        p_new = abs(math.log(abs(e32 / e21)) + q) / math.log(r21)
+        if abs(p_new - p) < 1e-12:
+            break
+        p = p_new
+    gci = GCI_SAFETY * abs(e21 / f1) / (r21 ** p - 1.0) if f1 != 0 else float("nan")
+    return p, gci
+
+
+# ---- report ----------------------------------------------------------------------------------
+
+def pareto_front(points):
+    """Indices of the points no other point beats in both cost and error."""
+    front = []
+    for i, (c, e) in enumerate(points):
+        if not any((c2 <= c and e2 <= e) and (c2 < c or e2 < e) for j, (c2, e2) in enumerate(points) if j != i):
+            front.append(i)
+    return front
+
+
+def plot_pareto(path, rows, metric, title, reference_wall_s=None):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    pts = [(r["wall_time_s"], abs(r[metric])) for r in rows if r.get(metric) not in (None, "") and abs(r[metric]) > 0]
+    labels = [r["variant"] for r in rows if r.get(metric) not in (None, "") and abs(r[metric]) > 0]
+    fig, ax = plt.subplots(figsize=(7, 5))
+    if pts:
+        front = pareto_front(pts)
+        ax.loglog([p[0] for p in pts], [p[1] for p in pts], "o", color="0.6", label="variant")
+        fp = sorted(pts[i] for i in front)
+        ax.loglog([p[0] for p in fp], [p[1] for p in fp], "o-", color="C3", label="Pareto front")
+        for (c, e), lab in zip(pts, labels):
+            ax.annotate(lab, (c, e), fontsize=7, xytext=(3, 3), textcoords="offset points")
+    if reference_wall_s:
+        ax.axvline(reference_wall_s, color="C0", ls="--", lw=1, label="reference's wall time")
+    ax.set_xlabel("wall time [s]")
+    ax.set_ylabel(f"|{metric}| against the reference")
+    ax.set_title(title, fontsize=9)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main():
+    ap = argparse.ArgumentParser(prog="./fsi study", description=__doc__.splitlines()[0])
+    ap.add_argument("case")
+    ap.add_argument("--vary", action="append", default=[], metavar="KEY=V1,V2,...")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    ap.add_argument("--reference", default="finest", help="RUN_DIR or 'finest'")
+    ap.add_argument("--jobs", type=int, default=1, help="variants run at once (each fluid then gets one thread)")
+    ap.add_argument("--out", default=None)
+    a = ap.parse_args()
+    case = a.case if os.path.isabs(a.case) else os.path.join(os.getcwd(), a.case)
+    if not os.path.exists(case):
+        sys.exit(f"study: case {a.case} not found")
+    if a.jobs < 1:
+        sys.exit("study: --jobs must be >= 1")
+    grid = parse_vary(a.vary)
+    name = os.path.basename(os.path.normpath(case)).removesuffix(".toml")
+    out = os.path.abspath(a.out or os.path.join(ROOT, "results", f"study-{name}"))
+    os.makedirs(os.path.join(out, "runs"), exist_ok=True)
+
+    vs = list(variants(grid))
+    extra = ["fluid.threads=1"] if a.jobs > 1 else []
+    jobs = [(v, os.path.join(out, "runs", run_name(v)), a.set + extra + [f"{k}={x}" for k, x in v.items()]) for v in vs]
+    with ThreadPoolExecutor(max_workers=a.jobs) as pool:
+        records = list(pool.map(lambda j: run_variant(case, j[1], j[2]), jobs))
+    for (v, d, _), rec in zip(jobs, records):
+        print(f"study: {run_name(v)}: " + (rec["failed"] if "failed" in rec else
+              f"{rec['wall_time_s']:.2f} s wall{' (kept from before)' if rec.get('reused') else ''}"), flush=True)
+
+    if a.reference == "finest":
+        numeric = [[as_number(x) for x in vals] for _, vals in grid]
+        if any(n is None for col in numeric for n in col):
+            sys.exit("study: 'finest' needs numeric --vary values; give --reference RUN_DIR")
+        finest = {k: min(vals, key=float) for k, vals in grid}
+        ref_dir = os.path.join(out, "runs", run_name(finest))
+        ref_label = run_name(finest)
+    else:
+        ref_dir, ref_label = os.path.abspath(a.reference), a.reference
+    if not os.path.exists(os.path.join(ref_dir, "summary.json")):
+        sys.exit(f"study: reference {ref_dir} has no results")
+    ref = probes(ref_dir)
+    if not ref:
+        sys.exit(f"study: reference {ref_dir} has no pressure or displacement probes to compare")
+
+    rows = []
+    for (v, d, _), rec in zip(jobs, records):
+        row = {"variant": run_name(v), **v}
+        if "failed" in rec:
+            row["status"] = rec["failed"]
+        else:
+            row |= {"status": "completed", "wall_time_s": rec["wall_time_s"], "steps": rec["steps"],
+                    "particles": rec.get("particles"), "peak_rss_mb": round(rec["peak_rss_mb"], 1),
+                    "wall_per_simulated_s": rec["wall_time_s"] / rec["simulated_time_s"]}
+            row |= errors(probes(d), ref)
+        rows.append(row)
+
+    varied = {k for k, _ in grid}
+    metrics = sorted({k for r in rows for k in r if k not in varied and k.split(".", 1)[0] in ref})
+    head = ["variant"] + [k for k, _ in grid] + ["status", "wall_time_s", "wall_per_simulated_s", "steps",
+                                                 "particles", "peak_rss_mb"] + metrics
+    with open(os.path.join(out, "study.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=head, extrasaction="ignore")
+        w.writeheader()
+        w.writerows(rows)
+
+    def fmt(x):
+        return f"{x:.4g}" if isinstance(x, float) else ("" if x is None else str(x))
+    md = [f"# Study of `{name}`\n", f"Reference: `{ref_label}`. Machine: {machine()}.\n",
+          "Errors are relative to the reference (peak_time_s in seconds).\n",
+          "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    md += ["| " + " | ".join(fmt(r.get(k)) for k in head) + " |" for r in rows]
+    l0 = next((k for k, _ in grid if k == "fluid.l0"), None)
+    if l0 and len(grid) == 1 and len(grid[0][1]) >= 3:
+        md.append("\n## Observed order of convergence in l0 (three finest resolutions)\n")
+        done = [r for r in rows if r["status"] == "completed"]
+        done.sort(key=lambda r: float(r[l0]))
+        for pname, (kind, t, vals) in ref.items():
+            if kind != "pressure" or len(done) < 3:
+                continue
+            h = [float(r[l0]) for r in done[:3]]
+            peaks = [probes(os.path.join(out, "runs", r["variant"]))[pname][2].max() for r in done[:3]]
+            p, gci = observed_order(h, peaks)
+            md.append(f"- {pname} peak: {', '.join(f'{x:.5g}' for x in peaks)} at l0 = "
+                      f"{', '.join(map(str, h))}: observed order {p:.3g}, GCI (fine) {100 * gci:.3g} %")
+    with open(os.path.join(out, "study.md"), "w") as f:
+        f.write("\n".join(md) + "\n")
+    metric = next((m for m in metrics if m.endswith(".l2")), next((m for m in metrics if m.endswith(".amplitude")), None))
+    if metric:
+        ref_wall = next((r["wall_time_s"] for r in rows if r["variant"] == ref_label and "wall_time_s" in r), None)
+        plot_pareto(os.path.join(out, "pareto.png"), [r for r in rows if r["status"] == "completed"], metric,
+                    f"{name}: {metric} against wall time (reference {ref_label})", ref_wall)
+    print(f"study: {len(rows)} variants; {out}/study.csv, study.md" + (", pareto.png" if metric else ""))
+    return 1 if any(r["status"] != "completed" for r in rows) else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

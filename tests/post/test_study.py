@@ -1,0 +1,83 @@
+#!/usr/bin/python3
+"""Tests of `./fsi study` (post/study.py): a real two-variant study of a short scene, and the
+convergence-order formula against closed-form values.
+
+    test_study.py --work DIR      (uses the build in build/bin)
+
+- cases/roof-beam-step cut to 0.2 s, --vary time.dt=1e-4,2e-4, reference "finest" (dt = 1e-4):
+  study.csv, study.md and pareto.png are written; the reference's own errors are exactly 0; the
+  other variant's S2 amplitude error equals the one computed here independently from the two
+  structure.h5 files (to 1e-12); a second invocation keeps both runs (resumes, runs nothing).
+- observed_order(): f = 1 + 0.5 h^2 on h = 1, 2, 4 gives p = 2 and GCI = 1.25 * 1 / 3 (Roache
+  1998, constant ratio); on h = 1, 1.5, 3 (non-constant ratio) p = 2 to 1e-9.
+"""
+
+import argparse
+import csv
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent.parent
+sys.path.insert(0, str(ROOT / "post"))
+import study  # noqa: E402
+
+
+def check(ok, what, failures):
+    print(("ok    " if ok else "FAIL  ") + what)
+    if not ok:
+        failures.append(what)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--work", required=True, type=Path)
+    a = ap.parse_args()
+    failures = []
+
+    p, gci = study.observed_order([1.0, 2.0, 4.0], [1.5, 3.0, 9.0])
+    check(abs(p - 2.0) < 1e-12 and abs(gci - 1.25 / 3.0) < 1e-12, f"order {p}, GCI {gci} (2, 0.41667)", failures)
+    h = [1.0, 1.5, 3.0]
+    p, _ = study.observed_order(h, [1 + 0.5 * x * x for x in h])
+    check(abs(p - 2.0) < 1e-9, f"order {p} with a non-constant ratio (2)", failures)
+
+    out = a.work / "study"
+    cmd = ["/usr/bin/python3", str(ROOT / "post" / "study.py"), str(ROOT / "cases" / "roof-beam-step"),
+           "--vary", "time.dt=1e-4,2e-4", "--set", "time.end=0.2", "--out", str(out)]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    check(r.returncode == 0, f"study exits 0 ({r.stdout.strip()[-300:]} {r.stderr[-300:]})", failures)
+    rows = list(csv.DictReader(open(out / "study.csv")))
+    check(len(rows) == 2, f"{len(rows)} rows in study.csv (2)", failures)
+    ref = next(row for row in rows if row["time.dt"] == "1e-4")
+    other = next(row for row in rows if row["time.dt"] == "2e-4")
+    check(float(ref["S2.amplitude"]) == 0.0 and float(ref["S2.frequency"]) == 0.0,
+          "the reference's own errors are 0", failures)
+
+    def s2(run):
+        with h5py.File(out / "runs" / run / "structure.h5") as f:
+            return f["/probes/S2/time"][()], f["/probes/S2/displacement"][()]
+    tr, dr = s2("time.dt=1e-4")
+    t, d = s2("time.dt=2e-4")
+    m = (tr >= max(t[0], tr[0])) & (tr <= min(t[-1], tr[-1]))
+    expect = (np.abs(np.interp(tr[m], t, d)).max() - np.abs(dr[m]).max()) / np.abs(dr[m]).max()
+    got = float(other["S2.amplitude"])
+    check(abs(got - expect) <= 1e-12 * max(1.0, abs(expect)) and expect != 0.0,
+          f"S2 amplitude error {got:.6e} = independent {expect:.6e}", failures)
+    png = (out / "pareto.png").read_bytes()[:8]
+    check(png == b"\x89PNG\r\n\x1a\n" and (out / "study.md").stat().st_size > 0, "pareto.png and study.md written",
+          failures)
+    stamp = os.path.getmtime(out / "runs" / "time.dt=2e-4" / "summary.json")
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    check(r.returncode == 0 and r.stdout.count("kept from before") == 2 and
+          os.path.getmtime(out / "runs" / "time.dt=2e-4" / "summary.json") == stamp,
+          "a second invocation keeps both runs", failures)
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

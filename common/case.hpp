@@ -157,6 +157,10 @@ struct CouplingParams {
   /// the structure's y_n, v_n, a_n (Eq. 2 of the reference paper): "velocity" y_n + v_n tau, or
   /// "acceleration" (the paper's) y_n + v_n tau + a_n tau^2 / 2 (fluid/participant.cpp).
   std::string extrapolation = "velocity";
+  /// coupling.endpoint: where the coupler binds; loopback with an ephemeral port by default. A
+  /// non-loopback endpoint needs coupling.curve_keys (common/transport.hpp).
+  std::string endpoint = "tcp://127.0.0.1:*";
+  std::string curve_keys;               ///< coupling.curve_keys: folder of `fsi-coupler keys` ("" none)
 };
 
 /// [[probe]]

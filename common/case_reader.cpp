@@ -1,6 +1,7 @@
 #include "common/case_reader.hpp"
 
 #include "common/error.hpp"
+#include "common/transport.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -601,7 +602,16 @@ Case build_case(const toml::table& root, Context& ctx, const std::string& direct
     c.coupling.k = static_cast<int>(s.integer("k", 1, 1, 100000));
     c.coupling.timeout_s = s.number("timeout", 30.0, positive(), "[s]");
     c.coupling.extrapolation = s.choice("extrapolation", c.coupling.extrapolation, {"velocity", "acceleration"});
+    c.coupling.endpoint = s.string("endpoint", c.coupling.endpoint);
+    c.coupling.curve_keys = s.string("curve_keys", "");
+    if (!c.coupling.curve_keys.empty())
+      c.coupling.curve_keys = std::filesystem::absolute(c.coupling.curve_keys).string();
     s.finish();
+    try {
+      transport::check_endpoint(c.coupling.endpoint, c.coupling.curve_keys);
+    } catch (const Error& e) {
+      FSI_FAIL(ctx.file << ": coupling.endpoint: " << e.what());
+    }
   }
   top.each("probe", [&](Section& s, std::size_t i) {
     ProbeSpec p;

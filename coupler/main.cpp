@@ -1,5 +1,6 @@
 // fsi-coupler: `launch` runs a scene with the processes it needs (used by ./fsi run).
 #include "common/error.hpp"
+#include "common/transport.hpp"
 #include "coupler/launch.hpp"
 
 #include <CLI/CLI.hpp>
@@ -21,12 +22,21 @@ int main(int argc, char** argv) {
     if (opt.resume_dir.empty() && (opt.case_path.empty() || opt.out_dir.empty()))
       throw CLI::RequiredError("launch needs CASE and --out (or --resume RESULTS)");
   });
+  std::string keys_dir;
+  auto* keys = app.add_subcommand("keys", "write fresh ZeroMQ CURVE key pairs for coupling.curve_keys");
+  keys->add_option("folder", keys_dir, "new folder for coupler/fluid/structure .key and .pub")->required();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
   try {
+    if (*keys) {
+      fsi::transport::write_curve_keys(keys_dir);
+      std::cout << "[keys] CURVE key pairs of the coupler, the fluid and the structure in " << keys_dir
+                << "; set coupling.curve_keys = \"" << keys_dir << "\"" << std::endl;
+      return 0;
+    }
     return fsi::launch(opt);
   } catch (const fsi::Error& e) {
     std::cerr << "[launch] error: " << e.what() << std::endl;

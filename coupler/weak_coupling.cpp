@@ -52,7 +52,8 @@ std::string structure_executable(const Case& scene, const std::string& bin_dir) 
 /// One coupled run's state and its messages.
 class Session {
 public:
-  Session(const Case& scene, const CoupledRunOptions& o) : scene_(scene), o_(o) {}
+  Session(const Case& scene, const CoupledRunOptions& o)
+      : scene_(scene), o_(o), hub_(scene.coupling.endpoint, scene.coupling.curve_keys) {}
 
   int run() {
     summary_.case_name = scene_.name;
@@ -84,6 +85,7 @@ private:
       std::vector<std::string> a{exe,    "couple",  "--case",  o_.case_path,
                                  "--out", o_.out_dir, "--connect", ep};
       for (const auto& s : o_.overrides) a.insert(a.end(), {"--set", s});
+      if (!scene_.coupling.curve_keys.empty()) a.insert(a.end(), {"--keys", scene_.coupling.curve_keys});
       return a;
     };
     procs_.spawn("fsi-fluid", args(o_.bin_dir + "/fsi-fluid"));

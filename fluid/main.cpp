@@ -124,13 +124,15 @@ int main(int argc, char** argv) {
   couple->add_option("--out", out_dir, "results folder (must exist)")->required();
   couple->add_option("--connect", endpoint, "the coupler's endpoint")->required();
   couple->add_option("--set", overrides, "override a case key: KEY=VALUE");
+  std::string keys;
+  couple->add_option("--keys", keys, "CURVE keys folder (coupling.curve_keys)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
   try {
-    if (*couple) return fsi::fluid::run_participant(case_path, out_dir, endpoint, overrides);
+    if (*couple) return fsi::fluid::run_participant(case_path, out_dir, endpoint, overrides, keys);
     return run_scene(case_path, out_dir, overrides);
   } catch (const std::exception& e) {
     std::cerr << "\n[fluid] error: " << e.what() << std::endl;

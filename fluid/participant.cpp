@@ -17,8 +17,9 @@ namespace fsi::fluid {
 namespace protocol = fsi::protocol;
 
 int run_participant(const std::string& case_path, const std::string& out_dir,
-                    const std::string& endpoint, const std::vector<std::string>& overrides) {
-  transport::Link link(endpoint, "fluid");  // first, so that even a bad case is reported
+                    const std::string& endpoint, const std::vector<std::string>& overrides,
+                    const std::string& keys) {
+  transport::Link link(endpoint, "fluid", keys);  // first, so that even a bad case is reported
   std::uint64_t window = 0;
   try {
     const Case scene = read_case(case_path, overrides);

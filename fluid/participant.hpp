@@ -11,7 +11,9 @@
 
 namespace fsi::fluid {
 
+/// `keys`: the coupling.curve_keys folder the coupler passes with --keys ("" none).
 int run_participant(const std::string& case_path, const std::string& out_dir,
-                    const std::string& endpoint, const std::vector<std::string>& overrides);
+                    const std::string& endpoint, const std::vector<std::string>& overrides,
+                    const std::string& keys = "");
 
 }  // namespace fsi::fluid

@@ -225,6 +225,8 @@ int main(int argc, char** argv) {
   couple->add_option("--out", c_out, "results folder (must exist)")->required();
   couple->add_option("--connect", c_endpoint, "the coupler's endpoint")->required();
   couple->add_option("--set", c_overrides, "override a case key: KEY=VALUE");
+  std::string c_keys;
+  couple->add_option("--keys", c_keys, "CURVE keys folder (coupling.curve_keys)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -232,7 +234,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*modes) return run_modes(mo);
-    if (*couple) return fsi::structure::run_participant(c_case, c_out, c_endpoint, c_overrides);
+    if (*couple) return fsi::structure::run_participant(c_case, c_out, c_endpoint, c_overrides, c_keys);
     return run_scene(case_path, out_dir, overrides);
   } catch (const std::exception& e) {
     std::cerr << "[structure] error: " << e.what() << std::endl;

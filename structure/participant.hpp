@@ -10,7 +10,9 @@ namespace fsi::structure {
 
 /// Runs until the coupler says Stop; returns the exit code. Throws fsi::Error on failure
 /// (after telling the coupler with a Failed message when the link is up).
+/// `keys`: the coupling.curve_keys folder the coupler passes with --keys ("" none).
 int run_participant(const std::string& case_path, const std::string& out_dir,
-                    const std::string& endpoint, const std::vector<std::string>& overrides);
+                    const std::string& endpoint, const std::vector<std::string>& overrides,
+                    const std::string& keys = "");
 
 }  // namespace fsi::structure

@@ -157,3 +157,17 @@ TEST(CaseFormatDoc, DocumentsEveryKey) {
     EXPECT_NE(doc.find("`" + k + "`"), std::string::npos) << "docs/case-format.md lacks `" << k << "`";
   }
 }
+
+// Endpoint security (issue 7): a non-loopback coupling.endpoint is refused at reading unless
+// the run has CURVE keys; the error names the file and the key.
+TEST(CaseReader, NonLoopbackEndpointNeedsCurveKeys) {
+  const std::string e = error_of(std::string(kBeamCase) + "[coupling]\nendpoint = \"tcp://0.0.0.0:5555\"\n");
+  EXPECT_NE(e.find("cases/x/case.toml: coupling.endpoint: endpoint tcp://0.0.0.0:5555 is not on the loopback"),
+            std::string::npos)
+      << e;
+  EXPECT_EQ(error_of(std::string(kBeamCase) + "[coupling]\nendpoint = \"tcp://127.0.0.1:*\"\n"), "<no error>");
+  const fsi::Case c = fsi::read_case_text(std::string(kBeamCase) + "[coupling]\nendpoint = \"tcp://0.0.0.0:5555\"\n"
+                                                                   "curve_keys = \"keys\"\n",
+                                          "cases/x/case.toml");
+  EXPECT_TRUE(std::filesystem::path(c.coupling.curve_keys).is_absolute());
+}

@@ -66,7 +66,7 @@ def particles(beams, l0, offset_y):
 
 def run(args, state):
     # Connect first, so that even a refused case reaches the coupler as Failed with its reason.
-    link = fsip.Link(args.connect, ROLE)
+    link = fsip.Link(args.connect, ROLE, args.keys)
     state["link"] = link
     doc = fsip.read_case(args.case, args.set)
     beams = fsip.beams(doc)

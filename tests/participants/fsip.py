@@ -520,27 +520,42 @@ def decode_reason(f: Frame) -> str:
 # ---- Transport ------------------------------------------------------------------------------
 
 
-def check_loopback(endpoint: str) -> None:
+def check_endpoint(endpoint: str, keys: str | None) -> None:
+    """A non-loopback endpoint needs CURVE keys (common/transport.hpp)."""
     ok = endpoint.startswith(("ipc://", "inproc://", "tcp://127.", "tcp://localhost:",
                               "tcp://[::1]:"))
-    if not ok:
-        raise FsipError(f"endpoint {endpoint} is not on the loopback interface; only "
-                        "tcp://127.x.x.x, tcp://localhost, tcp://[::1], ipc:// and inproc:// "
-                        "are allowed")
+    if not ok and not keys:
+        raise FsipError(f"endpoint {endpoint} is not on the loopback interface and the run has no "
+                        "CURVE keys (coupling.curve_keys)")
+
+
+def read_key(path: Path, label: str) -> bytes:
+    """One Z85 key from a key file of `fsi-coupler keys` ("public <key>" / "secret <key>")."""
+    for line in path.read_text().splitlines():
+        name, _, value = line.partition(" ")
+        if name == label and len(value) == 40:
+            return value.encode()
+    raise FsipError(f"CURVE key file {path} has no '{label} <40 Z85 characters>' line")
 
 
 class Link:
-    """The participant's end: a DEALER socket with routing id = role, one frame per message."""
+    """The participant's end: a DEALER socket with routing id = role, one frame per message;
+    a CURVE client when the coupler passes --keys (the coupling.curve_keys folder)."""
 
-    def __init__(self, endpoint: str, role: str):
+    def __init__(self, endpoint: str, role: str, keys: str | None = None):
         import zmq  # Debian's python3-zmq
 
         self._zmq = zmq
-        check_loopback(endpoint)
+        check_endpoint(endpoint, keys)
         self.endpoint = endpoint
         self._parent = os.getppid()
         self._ctx = zmq.Context()
         self._sock = self._ctx.socket(zmq.DEALER)
+        if keys:
+            folder = Path(keys)
+            self._sock.curve_serverkey = read_key(folder / "coupler.pub", "public")
+            self._sock.curve_publickey = read_key(folder / f"{role}.key", "public")
+            self._sock.curve_secretkey = read_key(folder / f"{role}.key", "secret")
         self._sock.setsockopt(zmq.ROUTING_ID, role.encode())
         self._sock.setsockopt(zmq.LINGER, 1000)
         self._sock.connect(endpoint)
@@ -609,7 +624,7 @@ def receive_window(link: Link, timeout_s: float, role: str):
 
 
 def parse_couple_args(prog: str, description: str, argv=None) -> argparse.Namespace:
-    """`PROGRAM couple --case CASE --out DIR --connect ENDPOINT [--set KEY=VALUE]...`"""
+    """`PROGRAM couple --case CASE --out DIR --connect ENDPOINT [--set KEY=VALUE]... [--keys DIR]`"""
     p = argparse.ArgumentParser(prog=prog, description=description)
     p.add_argument("command", choices=["couple"], help="the only mode: run as a participant")
     p.add_argument("--case", required=True, help="case.toml (or its folder)")
@@ -617,6 +632,7 @@ def parse_couple_args(prog: str, description: str, argv=None) -> argparse.Namesp
     p.add_argument("--connect", required=True, help="the coupler's endpoint")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="case override, as given to the coupler")
+    p.add_argument("--keys", default=None, help="CURVE keys folder (coupling.curve_keys)")
     return p.parse_args(argv)
 
 

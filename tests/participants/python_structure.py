@@ -209,7 +209,7 @@ def refuse_unsupported(doc):
 
 def run(args, state):
     # Connect first, so that even a refused case reaches the coupler as Failed with its reason.
-    link = fsip.Link(args.connect, ROLE)
+    link = fsip.Link(args.connect, ROLE, args.keys)
     state["link"] = link
     doc = fsip.read_case(args.case, args.set)
     refuse_unsupported(doc)

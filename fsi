@@ -27,6 +27,7 @@ usage: ./fsi <command> [options]
   plot RESULTS_DIR                                 redraw the plots of a run
   bench [fluid|structure|coupling|all] [options]   speed figures (medians, with the machine)
   validate [structure|fluid|...|coupling-roll|all] long validation runs against references
+  fuzz [case|protocol|all] [--seconds N]           libFuzzer on the case reader and the decoder (clang)
   study CASE --vary KEY=V1,V2,... [--set K=V] [--reference DIR|finest] [--jobs N] [--out DIR]
                                                    accuracy against cost over a grid of variants
 USAGE
@@ -119,6 +120,45 @@ $(usage)" ;;
     # 2 cores) spin at their barriers and slow a test tenfold (a CI run timed out so), so every
     # test process gets one thread. Tests that check threading set their own count.
     OMP_NUM_THREADS=1 ctest --output-on-failure -j "$(nproc)" --timeout 600
+    ;;
+  fuzz)
+    # libFuzzer (clang, ASan + UBSan) on the case reader and the message decoder, seeded with
+    # the real cases and real messages; findings stay in build-fuzz/crashes-<target>/.
+    ensure_packages
+    mkdir -p "$ROOT/build"
+    build "$ROOT/build"
+    which=all
+    seconds=600
+    while [[ $# -gt 0 ]]; do
+      case "$1" in
+        case|protocol|all) which="$1"; shift ;;
+        --seconds) [[ $# -ge 2 ]] || die "--seconds needs a number"; seconds="$2"; shift 2 ;;
+        *) die "fuzz: unknown option '$1' (fuzz [case|protocol|all] [--seconds N])" ;;
+      esac
+    done
+    command -v clang++ >/dev/null || die "fuzz needs clang++ (Debian package clang)"
+    fz="$ROOT/build-fuzz"
+    mkdir -p "$fz"
+    if [[ ! -f "$fz/CMakeCache.txt" ]]; then
+      CC=clang CXX=clang++ cmake -S "$ROOT" -B "$fz" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+        -DFSI_LIBFUZZER=ON >"$fz/fsi-configure.log" 2>&1 || { tail -n 30 "$fz/fsi-configure.log" >&2; die "fuzz: configure failed"; }
+    fi
+    cmake --build "$fz" --target fsi_libfuzzer_case_reader fsi_libfuzzer_protocol >"$fz/fsi-build.log" 2>&1 \
+      || { tail -n 40 "$fz/fsi-build.log" >&2; die "fuzz: build failed (log: $fz/fsi-build.log)"; }
+    mkdir -p "$fz/corpus-case" "$fz/corpus-protocol"
+    for f in "$ROOT"/cases/*/case.toml; do cp "$f" "$fz/corpus-case/$(basename "$(dirname "$f")").toml"; done
+    "$ROOT/build/bin/fsi_fuzz_driver" protocol --write-seeds "$fz/corpus-protocol" >/dev/null
+    rc=0
+    for t in case protocol; do
+      [[ "$which" == all || "$which" == "$t" ]] || continue
+      exe="$fz/bin/fsi_libfuzzer_$([[ $t == case ]] && echo case_reader || echo protocol)"
+      mkdir -p "$fz/crashes-$t"
+      echo "fsi: fuzzing the $t target for $seconds s (corpus $fz/corpus-$t)"
+      "$exe" "$fz/corpus-$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+        -artifact_prefix="$fz/crashes-$t/" -print_final_stats=1 2>"$fz/fuzz-$t.log" || rc=1
+      grep -E "^(Done|stat::number_of_executed_units|stat::peak_rss_mb)|ERROR|SUMMARY" "$fz/fuzz-$t.log" || true
+    done
+    exit $rc
     ;;
   plot)
     [[ $# -eq 1 ]] || die "plot needs RESULTS_DIR"

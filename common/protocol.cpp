@@ -119,11 +119,11 @@ void Writer::str(const std::string& s) {
 }
 void Writer::f64s(const std::vector<double>& v) {
   put<std::uint64_t>(out_, v.size());
-  out_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
+  if (!v.empty()) out_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
 }
 void Writer::i32s(const std::vector<std::int32_t>& v) {
   put<std::uint64_t>(out_, v.size());
-  out_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(std::int32_t));
+  if (!v.empty()) out_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(std::int32_t));
 }
 
 Reader::Reader(const std::string& payload, std::string message)
@@ -172,7 +172,7 @@ std::vector<T> Reader::array(const char* field, long expected, const char* type_
                        << expected << type_note);
   need(n * sizeof(T), field);
   std::vector<T> v(n);
-  std::memcpy(v.data(), p_.data() + pos_, n * sizeof(T));
+  if (n > 0) std::memcpy(v.data(), p_.data() + pos_, n * sizeof(T));  // (no memcpy to null: libFuzzer)
   pos_ += n * sizeof(T);
   return v;
 }

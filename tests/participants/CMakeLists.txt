@@ -8,11 +8,12 @@ endif()
 
 set(dir ${CMAKE_CURRENT_SOURCE_DIR})
 add_test(NAME participants.fsip COMMAND ${FSI_SYSTEM_PYTHON} ${dir}/test_fsip.py)
-foreach(check static python-vs-cpp mismatch kill concurrent)
+foreach(check static python-vs-cpp mismatch kill concurrent hang silent nan unwritable)
   add_test(NAME participants.${check}
            COMMAND ${FSI_SYSTEM_PYTHON} ${dir}/check_coupled.py
                    --bin $<TARGET_FILE_DIR:fsi-coupler>
                    --work ${CMAKE_CURRENT_BINARY_DIR}/${check} ${check})
 endforeach()
 set_tests_properties(participants.fsip participants.static participants.python-vs-cpp
-                     participants.mismatch participants.kill participants.concurrent PROPERTIES LABELS participants TIMEOUT 300)
+                     participants.mismatch participants.kill participants.concurrent participants.hang
+                     participants.silent participants.nan participants.unwritable PROPERTIES LABELS participants TIMEOUT 300)

@@ -13,6 +13,13 @@ CHECK is one or more of
                  mismatch" in summary.json) and both participants exit non-zero
   concurrent     two coupled runs at once on this machine (each coupler binds its own ephemeral
                  loopback port): both complete with the same result
+  hang           fsi-structure stopped with SIGSTOP mid-run (coupling.timeout = 2 s): declared
+                 dead after the timeout, everything stops within 5 s more, summary.json says so
+  silent         a structure that never connects (silent_participant.py): clear error after the
+                 timeout, nothing left running
+  nan            FAKE_FLUID_NAN_WINDOW = 5: the coupler rejects the NaN pressure on receipt,
+                 naming the message, the field and the window
+  unwritable     --out under a regular file: refused before any process starts
   kill           a participant (fsi-structure, then the fluid) killed with SIGKILL mid-run: the
                  coupler and the other participant stop within 5 s, the exit code is non-zero,
                  summary.json names the killed process, and every HDF5 file written reads cleanly
@@ -339,8 +346,106 @@ def check_concurrent(r, failures):
         expect(a == b, f"concurrent: identical S1 histories ({a[0]:.9e} m both)", failures)
 
 
+def wait_for_exit(p, out, t0, failures, what, limit):
+    try:
+        p.wait(timeout=120)
+    except subprocess.TimeoutExpired:
+        p.kill()
+    import time
+    took = time.time() - t0
+    time.sleep(0.2)
+    left = [pid for pid, _ in pids_of(str(out))]
+    expect(p.returncode not in (0, None) and took < limit and not left,
+           f"{what}: coupler exit {p.returncode} after {took:.2f} s (< {limit:g} s), processes left {left}",
+           failures)
+    return json.loads((out / "summary.json").read_text()) if (out / "summary.json").exists() else {}
+
+
+def readable(out, what, failures):
+    for h5 in sorted(out.glob("*.h5")):
+        try:
+            with h5py.File(h5, "r") as f:
+                n = sum(len(g["time"][()]) for g in f["probes"].values())
+            expect(True, f"{what}: {h5.name} reads cleanly ({n} samples)", failures)
+        except Exception as e:  # noqa: BLE001 - any failure to read is the finding
+            expect(False, f"{what}: {h5.name} unreadable: {e}", failures)
+
+
+def check_hang(r, failures):
+    """fsi-structure stopped (SIGSTOP) mid-run, coupling.timeout = 2 s: the coupler declares it
+    dead after 2 s and everything stops within 5 s more; summary.json names it."""
+    import signal
+    import time
+    text = WALL.format(end=60.0, alpha1=0.0, command="").replace("[coupling]\nk = 1", "[coupling]\nk = 1\ntimeout = 2.0")
+    case = r.work / "hang"
+    case.mkdir(parents=True, exist_ok=True)
+    (case / "case.toml").write_text(text)
+    out = r.work / "out-hang"
+    shutil.rmtree(out, ignore_errors=True)
+    p = subprocess.Popen([str(r.bin / "fsi-coupler"), "launch", str(case / "case.toml"), "--out", str(out)],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 60
+    while time.time() < deadline and not (out / "coupling.h5").exists():
+        time.sleep(0.1)
+    time.sleep(1.0)
+    victims = [pid for pid, cmd in pids_of(str(out)) if Path(cmd[0]).name == "fsi-structure"]
+    expect(len(victims) == 1, f"hang: found the running fsi-structure ({victims})", failures)
+    if not victims:
+        p.kill()
+        return
+    os.kill(victims[0], signal.SIGSTOP)
+    s = wait_for_exit(p, out, time.time(), failures, "hang fsi-structure", 2.0 + 5.0)
+    err = s.get("error", "")
+    expect(s.get("status") == "failed" and "fsi-structure did not answer for 2 s" in err,
+           f"hang: summary.json says {err[:90]!r}", failures)
+    readable(out, "hang", failures)
+
+
+def check_silent(r, failures):
+    """A structure that never connects (silent_participant.py, FAKE), coupling.timeout = 2 s."""
+    import time
+    text = WALL.format(end=1.0, alpha1=0.0, command=f'command = "{HERE / "silent_participant.py"}"').replace(
+        "[coupling]\nk = 1", "[coupling]\nk = 1\ntimeout = 2.0")
+    case = r.work / "silent"
+    case.mkdir(parents=True, exist_ok=True)
+    (case / "case.toml").write_text(text)
+    out = r.work / "out-silent"
+    shutil.rmtree(out, ignore_errors=True)
+    t0 = time.time()
+    p = subprocess.Popen([str(r.bin / "fsi-coupler"), "launch", str(case / "case.toml"), "--out", str(out)],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    s = wait_for_exit(p, out, t0, failures, "silent participant", 2.0 + 5.0)
+    err = s.get("error", "")
+    expect("did not connect within 2 s (coupling.timeout)" in err, f"silent: summary.json says {err[:90]!r}",
+           failures)
+
+
+def check_nan(r, failures):
+    """The FAKE fluid sends a NaN pressure in window 5: detected on receipt, named, run stopped."""
+    p, out, s = r.run("nan", WALL.format(end=0.01, alpha1=0.0, command="{command}"),
+                      env={"FAKE_FLUID_NAN_WINDOW": "5"})
+    err = s.get("error", "")
+    expect(p.returncode == 1 and "message FluidResult: field mean_pressure[" in err and "is not finite (nan)" in err
+           and "window 5" in err, f"nan: exit {p.returncode}, summary.json says {err[:150]!r}", failures)
+    readable(out, "nan", failures)
+
+
+def check_unwritable(r, failures):
+    """A results folder that cannot be created: refused before any process starts."""
+    blocker = r.work / "a-file"
+    blocker.write_text("not a folder\n")
+    case = r.work / "unwritable"
+    case.mkdir(parents=True, exist_ok=True)
+    (case / "case.toml").write_text(WALL.format(end=0.01, alpha1=0.0, command=""))
+    p = subprocess.run([str(r.bin / "fsi-coupler"), "launch", str(case / "case.toml"), "--out",
+                        str(blocker / "out")], capture_output=True, text=True, timeout=60)
+    expect(p.returncode != 0 and "cannot create results folder" in p.stderr and "endpoint" not in p.stdout,
+           f"unwritable: exit {p.returncode}, {p.stderr.strip()[:120]!r}, no process started", failures)
+
+
 CHECKS = {"static": check_static, "kill": check_kill, "concurrent": check_concurrent, "python-vs-cpp": check_python_vs_cpp,
-          "mismatch": check_mismatch}
+          "mismatch": check_mismatch, "hang": check_hang, "silent": check_silent, "nan": check_nan,
+          "unwritable": check_unwritable}
 
 
 def main():

@@ -23,6 +23,10 @@ Environment: FAKE_FLUID_OFFSET=<metres> shifts every particle by that much in y 
 positions), so a test can provoke the coupler's handshake refusal ("interface mismatch"); the
 coupler tolerates depth + l0/2 = 1.5 l0, so use an offset well above that (e.g. 0.05).
 
+FAKE_FLUID_NAN_WINDOW=<n> makes the FluidResult of window n carry a NaN pressure (forged into
+the encoded frame, since the codec refuses to encode one), so a test can check that the coupler
+detects non-finite interface data on receipt.
+
 Writes DIR/fake_fluid.json at Stop (particle count, windows, last force).
 Exit codes: 0 after Stop, 2 after Reject, 1 on any error (after sending Failed).
 """
@@ -30,6 +34,7 @@ Exit codes: 0 after Stop, 2 after Reject, 1 on any error (after sending Failed).
 import json
 import math
 import os
+import struct
 import sys
 import time
 from pathlib import Path
@@ -96,6 +101,7 @@ def run(args, state):
     fsip.log(ROLE, f"FAKE fluid ({SOLVER}): {npart} structural particles, water level "
                    f"{h} m{f', offset {offset} m' if offset else ''}; {welcome.windows} windows")
 
+    nan_window = int(os.environ.get("FAKE_FLUID_NAN_WINDOW", "-1") or -1)
     window, force = 0, (0.0, 0.0)
     while True:
         f = fsip.receive_window(link, timeout, ROLE)
@@ -109,8 +115,12 @@ def run(args, state):
         p = np.where(wetted, rho * g * np.maximum(0.0, h - y), 0.0)
         fvec = (p * lengths) @ normals
         force = (float(fvec[0]), float(fvec[1]))
-        link.send(fsip.FluidResult(window, p, force[0], force[1],
-                                   time.perf_counter() - t0).encode())
+        frame = fsip.FluidResult(window, p, force[0], force[1], time.perf_counter() - t0).encode()
+        if window == nan_window:  # forge a NaN into the last wetted particle's pressure
+            k = int(np.flatnonzero(wetted)[-1])
+            at = fsip.HEADER_SIZE + 8 + 8 * k
+            frame = frame[:at] + struct.pack("<d", math.nan) + frame[at + 8:]
+        link.send(frame)
         window += 1
 
     out = Path(args.out)

@@ -311,15 +311,7 @@ def check_kill(r, failures):
         expect(s["status"] == "failed" and victim in s.get("error", "") and
                "killed by signal 9" in s.get("error", ""),
                f"kill {victim}: summary.json says {s.get('error', '')[:110]!r}", failures)
-        for h5 in sorted(out.glob("*.h5")):
-            try:
-                with h5py.File(h5, "r") as f:
-                    n = 0
-                    for g in f["probes"].values():
-                        n += len(g["time"][()])
-                expect(n > 0, f"kill {victim}: {h5.name} reads cleanly ({n} samples)", failures)
-            except Exception as e:  # noqa: BLE001 - any failure to read is the finding
-                expect(False, f"kill {victim}: {h5.name} unreadable: {e}", failures)
+        readable(out, f"kill {victim}", failures)
 
 
 def check_concurrent(r, failures):
@@ -366,7 +358,7 @@ def readable(out, what, failures):
         try:
             with h5py.File(h5, "r") as f:
                 n = sum(len(g["time"][()]) for g in f["probes"].values())
-            expect(True, f"{what}: {h5.name} reads cleanly ({n} samples)", failures)
+            expect(n > 0, f"{what}: {h5.name} reads cleanly ({n} samples)", failures)
         except Exception as e:  # noqa: BLE001 - any failure to read is the finding
             expect(False, f"{what}: {h5.name} unreadable: {e}", failures)
 

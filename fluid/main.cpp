@@ -25,7 +25,8 @@ void fill_timers(fsi::RunSummary& s, const fsi::fluid::MpsSolver& solver, double
   const auto& t = solver.timers();
   s.module_wall_s = {{"neighbor_search", t.neighbor_search}, {"explicit", t.explicit_part},
                      {"ppe_assembly", t.ppe_assembly},       {"ppe_solve", t.ppe_solve},
-                     {"correction", t.correction},           {"output", output_s}};
+                     {"correction", t.correction},           {"output", output_s},
+                     {"viscosity", t.viscosity},             {"motion", t.motion}};
 }
 
 int run_scene(const std::string& case_path, const std::string& out_dir,

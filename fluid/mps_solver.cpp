@@ -59,6 +59,7 @@ MpsSolver::MpsSolver(const Case& c, const SolverOptions& opt) : opt_(opt) {
   motion_ = TankMotion(c.motion);
 
   P_ = generate_particles(c, &gen_);
+  moving_walls_ = c.motion.active() || std::any_of(P_.body.begin(), P_.body.end(), [](int b) { return b >= 0; });
   has_list_.resize(P_.x.size());
   for (int i = 0; i < P_.size(); ++i) has_list_[i] = P_.kind[i] != Kind::Dummy;
 
@@ -91,6 +92,7 @@ void MpsSolver::set_boundary_motion(int i, const Vec2& d_ext, const Vec2& v_ext)
             "set_boundary_motion: particle " << i << " is not a boundary particle");
   P_.d_ext[i] = d_ext;
   P_.v_ext[i] = v_ext;
+  moving_walls_ = true;
 }
 
 void MpsSolver::search() {
@@ -102,16 +104,26 @@ void MpsSolver::explicit_part() {
   const int n = P_.size();
   scratch_.resize(P_.x.size());
   const double nu = fp_.kinematic_viscosity_m2_s;
+  if (nu > 0.0) {  // an effect that is off costs nothing: no viscosity pass for inviscid scenes
+    const auto t0 = Clock::now();
 #pragma omp parallel for schedule(static)
-  for (int i = 0; i < n; ++i)
-    if (P_.kind[i] == Kind::Fluid) scratch_[i] = g_ + viscous_acceleration(i, P_, nl_, lap_, nu);
+    for (int i = 0; i < n; ++i)
+      if (P_.kind[i] == Kind::Fluid) scratch_[i] = g_ + viscous_acceleration(i, P_, nl_, lap_, nu);
+    timers_.viscosity += seconds_since(t0);
+  } else {
+    std::fill(scratch_.begin(), scratch_.end(), g_);
+  }
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < n; ++i)
     if (P_.kind[i] == Kind::Fluid) {
       P_.v[i] += dt_ * scratch_[i];
       P_.x[i] += dt_ * P_.v[i];
     }
-  motion_.apply(P_, static_cast<double>(step_ + 1) * dt_);
+  if (moving_walls_) {  // rigid walls at rest stay where generation put them
+    const auto t0 = Clock::now();
+    motion_.apply(P_, static_cast<double>(step_ + 1) * dt_);
+    timers_.motion += seconds_since(t0);
+  }
   apply_collisions(P_, nl_, cp_, dt_, dv_);
 }
 

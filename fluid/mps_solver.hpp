@@ -42,6 +42,10 @@ namespace fsi::fluid {
 /// Wall-clock seconds spent per phase, summed over the steps since the last reset().
 struct PhaseTimers {
   double neighbor_search = 0, explicit_part = 0, ppe_assembly = 0, ppe_solve = 0, correction = 0;
+  /// Parts of explicit_part that run only when the scene declares their effect (0 otherwise):
+  /// the viscosity pass (fluid.kinematic_viscosity > 0) and the boundary kinematics (a [motion]
+  /// or elastic walls).
+  double viscosity = 0, motion = 0;
   long steps = 0;
   double total() const { return neighbor_search + explicit_part + ppe_assembly + ppe_solve + correction; }
   void reset() { *this = PhaseTimers{}; }
@@ -165,6 +169,7 @@ private:
   double dt_ = 0.0, l0_ = 0.0, rho_ = 0.0;
   Vec2 g_;
   long step_ = 0;
+  bool moving_walls_ = false;  ///< [motion] or elastic walls: boundary kinematics every step
   Particles P_;
   GenerationReport gen_;
   TankMotion motion_;

@@ -182,3 +182,65 @@ TEST(FsiErrors, OneClearLineAndNonZeroExit) {
                          (bad / "case.toml").string() + ":8); did you mean \"beam.0.elements\"?\n");
   }
 }
+
+// Issue 6, "only the effects a scene declares": an effect that is off costs nothing (its timer
+// in summary.json stays exactly 0, no process is started for it), and switching a key of an
+// effect the scene does not have changes nothing in the results.
+namespace {
+double module_seconds(const std::string& summary, const std::string& name) {
+  std::smatch m;
+  EXPECT_TRUE(std::regex_search(summary, m, std::regex("\"" + name + "\": ([-0-9.eE+]+)"))) << name << summary;
+  return m.size() > 1 ? std::stod(m[1].str()) : -1.0;
+}
+
+std::vector<double> probe(const fs::path& h5, const std::string& path) {
+  H5::H5File f(h5.string(), H5F_ACC_RDONLY);
+  H5::DataSet ds = f.openDataSet(path);
+  hsize_t n = 0;
+  ds.getSpace().getSimpleExtentDims(&n);
+  std::vector<double> v(n);
+  ds.read(v.data(), H5::PredType::NATIVE_DOUBLE);
+  return v;
+}
+}  // namespace
+
+TEST(FsiEffects, AnEffectThatIsOffCostsNothing) {
+  const std::string base = " --set fluid.l0=0.02 --set time.end=0.004 --set time.output_interval=0.004";
+  const fs::path still = temp_dir("inviscid");
+  Result r = run(bin + "/fsi-coupler launch cases/hydrostatic --out " + still.string() + base +
+                 " --set fluid.kinematic_viscosity=0");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("[launch] effects: fluid, gravity\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("[launch] processes: fsi-fluid\n"), std::string::npos) << r.out;
+  const std::string s = slurp(still / "summary.json");
+  EXPECT_EQ(module_seconds(s, "viscosity"), 0.0) << s;  // no viscosity pass
+  EXPECT_EQ(module_seconds(s, "motion"), 0.0) << s;     // walls at rest: no kinematics
+  EXPECT_GT(module_seconds(s, "ppe_solve"), 0.0) << s;
+  const fs::path rolled = temp_dir("viscous-roll");
+  r = run(bin + "/fsi-coupler launch cases/rigid-tank-roll --out " + rolled.string() + base +
+          " --set probe.0.radius=0.03");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string s2 = slurp(rolled / "summary.json");
+  EXPECT_GT(module_seconds(s2, "viscosity"), 0.0) << s2;
+  EXPECT_GT(module_seconds(s2, "motion"), 0.0) << s2;
+}
+
+TEST(FsiEffects, KeysOfAnAbsentEffectChangeNothing) {
+  // A fluid scene without beams: structural damping and coupling keys have nothing to act on.
+  const std::string base = " --set fluid.l0=0.02 --set time.end=0.004 --set time.output_interval=0.002";
+  const fs::path a = temp_dir("absent-a"), b = temp_dir("absent-b");
+  ASSERT_EQ(run(bin + "/fsi-coupler launch cases/hydrostatic --out " + a.string() + base).code, 0);
+  const Result r = run(bin + "/fsi-coupler launch cases/hydrostatic --out " + b.string() + base +
+                       " --set structure.rayleigh_alpha1=5 --set coupling.k=2 --set structure.gravity=true");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(probe(a / "fluid.h5", "/probes/bottom/pressure"), probe(b / "fluid.h5", "/probes/bottom/pressure"));
+  EXPECT_EQ(probe(a / "fluid.h5", "/probes/energy/kinetic"), probe(b / "fluid.h5", "/probes/energy/kinetic"));
+  // A structure scene without fluid: the fluid's keys have nothing to act on.
+  const fs::path c = temp_dir("absent-c"), d = temp_dir("absent-d");
+  ASSERT_EQ(run(bin + "/fsi-coupler launch cases/roof-beam-step --out " + c.string() + " --set time.end=0.1").code, 0);
+  const Result r2 = run(bin + "/fsi-coupler launch cases/roof-beam-step --out " + d.string() +
+                        " --set time.end=0.1 --set fluid.kinematic_viscosity=1e-3 --set coupling.k=5");
+  ASSERT_EQ(r2.code, 0) << r2.out;
+  EXPECT_NE(r2.out.find("[launch] processes: fsi-structure\n"), std::string::npos) << r2.out;
+  EXPECT_EQ(probe(c / "structure.h5", "/probes/S2/displacement"), probe(d / "structure.h5", "/probes/S2/displacement"));
+}

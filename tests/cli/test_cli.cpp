@@ -1,4 +1,6 @@
 // The executables as a user runs them: exit codes, the one-line error texts, results written.
+#include "tests/h5_read.hpp"
+
 #include <H5Cpp.h>
 #include <array>
 #include <cstdio>
@@ -195,12 +197,7 @@ double module_seconds(const std::string& summary, const std::string& name) {
 
 std::vector<double> probe(const fs::path& h5, const std::string& path) {
   H5::H5File f(h5.string(), H5F_ACC_RDONLY);
-  H5::DataSet ds = f.openDataSet(path);
-  hsize_t n = 0;
-  ds.getSpace().getSimpleExtentDims(&n);
-  std::vector<double> v(n);
-  ds.read(v.data(), H5::PredType::NATIVE_DOUBLE);
-  return v;
+  return fsi::test::read_1d(f, path);
 }
 }  // namespace
 

@@ -1,4 +1,5 @@
 // Results writer: the HDF5 layout other tools read, the case attributes, the XDMF sidecar.
+#include "tests/h5_read.hpp"
 #include "common/case_reader.hpp"
 #include "common/results.hpp"
 #include "common/summary.hpp"
@@ -11,15 +12,9 @@
 
 namespace fs = std::filesystem;
 
+using fsi::test::read_1d;
+
 namespace {
-std::vector<double> read_1d(H5::H5File& f, const std::string& path) {
-  H5::DataSet ds = f.openDataSet(path);
-  hsize_t n = 0;
-  ds.getSpace().getSimpleExtentDims(&n);
-  std::vector<double> v(n);
-  ds.read(v.data(), H5::PredType::NATIVE_DOUBLE);
-  return v;
-}
 std::string slurp(const fs::path& p) {
   std::ifstream in(p);
   std::stringstream ss;

@@ -8,7 +8,7 @@ endif()
 
 set(dir ${CMAKE_CURRENT_SOURCE_DIR})
 add_test(NAME participants.fsip COMMAND ${FSI_SYSTEM_PYTHON} ${dir}/test_fsip.py)
-foreach(check static python-vs-cpp mismatch kill concurrent hang silent nan unwritable)
+foreach(check static python-vs-cpp mismatch kill concurrent hang silent nan unwritable full)
   add_test(NAME participants.${check}
            COMMAND ${FSI_SYSTEM_PYTHON} ${dir}/check_coupled.py
                    --bin $<TARGET_FILE_DIR:fsi-coupler>
@@ -16,4 +16,5 @@ foreach(check static python-vs-cpp mismatch kill concurrent hang silent nan unwr
 endforeach()
 set_tests_properties(participants.fsip participants.static participants.python-vs-cpp
                      participants.mismatch participants.kill participants.concurrent participants.hang
-                     participants.silent participants.nan participants.unwritable PROPERTIES LABELS participants TIMEOUT 300)
+                     participants.silent participants.nan participants.unwritable participants.full PROPERTIES LABELS participants TIMEOUT 300)
+set_tests_properties(participants.full PROPERTIES SKIP_RETURN_CODE 77)  # no mount(2): skipped, said so

@@ -20,6 +20,7 @@ CHECK is one or more of
   nan            FAKE_FLUID_NAN_WINDOW = 5: the coupler rejects the NaN pressure on receipt,
                  naming the message, the field and the window
   unwritable     --out under a regular file: refused before any process starts
+  full           --out on a full disk (a filled 64 KiB tmpfs; needs root): refused likewise
   kill           a participant (fsi-structure, then the fluid) killed with SIGKILL mid-run: the
                  coupler and the other participant stop within 5 s, the exit code is non-zero,
                  summary.json names the killed process, and every HDF5 file written reads cleanly
@@ -435,9 +436,37 @@ def check_unwritable(r, failures):
            f"unwritable: exit {p.returncode}, {p.stderr.strip()[:120]!r}, no process started", failures)
 
 
+def check_full(r, failures):
+    """A full disk: a 64 KiB tmpfs filled to the last byte as the results folder's disk: refused
+    before any process starts. Needs root and mount(2); exits 77 (ctest: skipped) otherwise."""
+    mnt = r.work / "full-disk"
+    mnt.mkdir(parents=True, exist_ok=True)
+    m = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(mnt)], capture_output=True, text=True)
+    if m.returncode != 0:
+        print(f"SKIP  full: cannot mount a tmpfs here ({m.stderr.strip()[:80]})")
+        sys.exit(77)
+    try:
+        fd = os.open(mnt / "filler", os.O_WRONLY | os.O_CREAT)
+        try:
+            while os.write(fd, b"\0" * 4096) > 0:
+                pass
+        except OSError:  # ENOSPC: full to the last byte
+            pass
+        os.close(fd)
+        case = r.work / "full"
+        case.mkdir(parents=True, exist_ok=True)
+        (case / "case.toml").write_text(WALL.format(end=0.01, alpha1=0.0, command=""))
+        p = subprocess.run([str(r.bin / "fsi-coupler"), "launch", str(case / "case.toml"), "--out",
+                            str(mnt / "out")], capture_output=True, text=True, timeout=60)
+        expect(p.returncode != 0 and "is not writable (or the disk is full)" in p.stderr and "endpoint" not in p.stdout,
+               f"full: exit {p.returncode}, {p.stderr.strip()[:110]!r}, no process started", failures)
+    finally:
+        subprocess.run(["umount", str(mnt)])
+
+
 CHECKS = {"static": check_static, "kill": check_kill, "concurrent": check_concurrent, "python-vs-cpp": check_python_vs_cpp,
           "mismatch": check_mismatch, "hang": check_hang, "silent": check_silent, "nan": check_nan,
-          "unwritable": check_unwritable}
+          "unwritable": check_unwritable, "full": check_full}
 
 
 def main():

@@ -153,6 +153,10 @@ struct StructureParams {
 struct CouplingParams {
   int k = 1;                            ///< coupling.k: fluid steps per structure step
   double timeout_s = 30.0;              ///< coupling.timeout [s]
+  /// How long a participant waits for the coupler: longer than the coupler waits for a
+  /// participant, so that when one participant hangs the coupler (which knows who) reports it,
+  /// not the other participant that is only waiting for its turn.
+  double participant_timeout_s() const { return 2.0 * timeout_s + 5.0; }
   /// coupling.extrapolation: how the fluid moves the structural particles within a window from
   /// the structure's y_n, v_n, a_n (Eq. 2 of the reference paper): "velocity" y_n + v_n tau, or
   /// "acceleration" (the paper's) y_n + v_n tau + a_n tau^2 / 2 (fluid/participant.cpp).
@@ -161,6 +165,12 @@ struct CouplingParams {
   /// non-loopback endpoint needs coupling.curve_keys (common/transport.hpp).
   std::string endpoint = "tcp://127.0.0.1:*";
   std::string curve_keys;               ///< coupling.curve_keys: folder of `fsi-coupler keys` ("" none)
+  /// coupling.scheme: "weak" (the paper's explicit k-step scheme) or "implicit" (fixed-point
+  /// iterations per window with Aitken relaxation, for light structures; issue 6).
+  std::string scheme = "weak";
+  double tolerance = 1e-4;              ///< coupling.tolerance: implicit, relative displacement residual
+  int max_iterations = 50;              ///< coupling.max_iterations: implicit, per window
+  double relaxation = 0.5;              ///< coupling.relaxation: implicit, first Aitken factor
 };
 
 /// [[probe]]

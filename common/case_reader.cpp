@@ -604,6 +604,10 @@ Case build_case(const toml::table& root, Context& ctx, const std::string& direct
     c.coupling.extrapolation = s.choice("extrapolation", c.coupling.extrapolation, {"velocity", "acceleration"});
     c.coupling.endpoint = s.string("endpoint", c.coupling.endpoint);
     c.coupling.curve_keys = s.string("curve_keys", "");
+    c.coupling.scheme = s.choice("scheme", c.coupling.scheme, {"weak", "implicit"});
+    c.coupling.tolerance = s.number("tolerance", c.coupling.tolerance, positive(), "[-]");
+    c.coupling.max_iterations = static_cast<int>(s.integer("max_iterations", c.coupling.max_iterations, 1, 10000));
+    c.coupling.relaxation = s.number("relaxation", c.coupling.relaxation, positive(), "[-]");
     if (!c.coupling.curve_keys.empty())
       c.coupling.curve_keys = std::filesystem::absolute(c.coupling.curve_keys).string();
     s.finish();

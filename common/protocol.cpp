@@ -37,6 +37,7 @@ bool known_type(std::uint16_t t) {
   case MessageType::StructureResult:
   case MessageType::Checkpoint:
   case MessageType::CheckpointDone:
+  case MessageType::Rewind:
   case MessageType::Stop:
   case MessageType::Failed: return true;
   }
@@ -62,6 +63,7 @@ const char* to_string(MessageType t) {
   case MessageType::StructureResult: return "StructureResult";
   case MessageType::Checkpoint: return "Checkpoint";
   case MessageType::CheckpointDone: return "CheckpointDone";
+  case MessageType::Rewind: return "Rewind";
   case MessageType::Stop: return "Stop";
   case MessageType::Failed: return "Failed";
   }
@@ -288,6 +290,7 @@ std::string encode(const Welcome& m) {
   w.i64(m.k);
   w.i64(m.windows);
   w.i64(m.start_window);
+  w.i64(m.scheme);
   return encode_frame(MessageType::Welcome, 0, w.bytes());
 }
 
@@ -299,7 +302,10 @@ Welcome decode_welcome(const Frame& f) {
   m.k = r.i64("k");
   m.windows = r.i64("windows");
   m.start_window = r.i64("start_window");
+  m.scheme = r.i64("scheme");
   r.finish();
+  FSI_CHECK(m.scheme == 0 || m.scheme == 1, "message Welcome: field scheme " << m.scheme
+                                                                           << " must be 0 (weak) or 1 (implicit)");
   FSI_CHECK(m.dt_fluid_s > 0 && m.k >= 1 && m.windows >= 1,
             "message Welcome: fields dt_fluid, k and windows must be positive");
   FSI_CHECK(m.start_window >= 0 && m.start_window < m.windows,

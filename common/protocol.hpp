@@ -27,7 +27,7 @@
 namespace fsi::protocol {
 
 constexpr std::array<char, 4> kMagic{'F', 'S', 'I', 'P'};
-constexpr std::uint16_t kVersion = 2;  ///< 2: checkpoints (Welcome.start_window, Checkpoint)
+constexpr std::uint16_t kVersion = 3;  ///< 2: checkpoints; 3: implicit coupling (Welcome.scheme, Rewind)
 constexpr std::size_t kHeaderSize = 24;
 constexpr std::uint64_t kMaxPayload = 256ull << 20;  ///< 256 MiB
 constexpr std::uint32_t kMaxString = 4096;
@@ -44,6 +44,7 @@ enum class MessageType : std::uint16_t {
   StructureResult = 21,  ///< structure -> coupler: nodal kinematics at the window end
   Checkpoint = 30,       ///< coupler -> participant: save your state at the start of this window
   CheckpointDone = 31,   ///< participant -> coupler: saved (the file it wrote)
+  Rewind = 32,           ///< coupler -> participant: implicit scheme, redo this window from its start
   Stop = 40,             ///< coupler -> participant: finish (reason), write results, exit
   Failed = 41,           ///< participant -> coupler: it failed (reason) and is exiting
 };
@@ -142,6 +143,9 @@ struct Welcome {
   /// 0: a fresh run. W > 0: resume, restoring the checkpoint of window W (common/checkpoint.hpp);
   /// the first FluidAdvance / StructureAdvance is then window W.
   std::int64_t start_window = 0;
+  /// 0: weak (explicit) coupling, the paper's. 1: implicit: a window may be repeated; the
+  /// participant keeps its state at every window start and restores it on Rewind.
+  std::int64_t scheme = 0;
 };
 std::string encode(const Welcome& m);
 Welcome decode_welcome(const Frame& f);

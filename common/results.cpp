@@ -318,6 +318,15 @@ void ResultsFile::set_attribute(const std::string& path, const std::string& name
   }
 }
 
+void ResultsFile::discard_after(double t_s) {
+  for (auto& p : impl_->probes) {
+    std::size_t keep = p.buf_t.size();
+    while (keep > 0 && p.buf_t[keep - 1] > t_s) --keep;
+    p.buf_t.resize(keep);
+    for (auto& v : p.buf_v) v.resize(keep);
+  }
+}
+
 void ResultsFile::flush() {
   auto& s = *impl_;
   for (auto& p : s.probes) {

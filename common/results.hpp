@@ -66,6 +66,9 @@ public:
 
   /// Writes buffered samples to disk, flushes the file and rewrites the XDMF sidecar.
   void flush();
+  /// Drops the buffered (not yet flushed) probe samples after time t [s]: an implicit coupling
+  /// window that is repeated (its participants flush only accepted windows).
+  void discard_after(double t_s);
 
   const std::string& path() const { return path_; }
 

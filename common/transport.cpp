@@ -245,7 +245,7 @@ std::string Link::receive(double timeout_s) {
               "the coupler that started this process has gone; stopping");
   }
   FSI_FAIL("no message from the coupler at " << impl_->endpoint << " for " << timeout_s
-                                             << " s (coupling.timeout); stopping");
+                                             << " s (2 coupling.timeout + 5 s); stopping");
 }
 
 void Link::report_failure(std::uint64_t window, const std::string& reason) noexcept {

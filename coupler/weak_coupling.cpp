@@ -155,6 +155,10 @@ private:
               "time.checkpoint_interval must be a whole number of coupling windows: "
                   << every << " fluid steps are not divisible by coupling.k = " << scene_.coupling.k);
     checkpoint_windows_ = every / scene_.coupling.k;
+    FSI_CHECK(scene_.coupling.scheme != "implicit" || scene_.time.output_every() % scene_.coupling.k == 0,
+              "coupling.scheme = \"implicit\" writes outputs at window ends: time.output_interval must be a "
+              "whole number of windows (coupling.k time.dt = "
+                  << scene_.coupling.k * scene_.time.dt_s << " s)");
     if (o_.resume) {
       const auto latest = checkpoint::latest(o_.out_dir);
       FSI_CHECK(latest, "--resume " << o_.out_dir << ": the run has no complete checkpoint ("
@@ -171,6 +175,7 @@ private:
     w.k = scene_.coupling.k;
     w.windows = windows_;
     w.start_window = static_cast<std::int64_t>(start_);
+    w.scheme = scene_.coupling.scheme == "implicit" ? 1 : 0;
     send("fluid", protocol::encode(w));
     send("structure", protocol::encode(w));
     const auto init = protocol::decode_structure_result(expect("structure", MessageType::StructureResult),
@@ -262,7 +267,9 @@ private:
         "interface", {{"force_fluid_x", "N"}, {"force_fluid_y", "N"}, {"force_structure_x", "N"},
                       {"force_structure_y", "N"}, {"force_reported_x", "N/m"},
                       {"force_reported_y", "N/m"}, {"work", "J"}, {"latency", "s"},
-                      {"fluid_compute", "s"}, {"structure_compute", "s"}, {"structure_energy", "J"}});
+                      {"fluid_compute", "s"}, {"structure_compute", "s"}, {"structure_energy", "J"},
+                      {"iterations", "1"}, {"residual", "1"}});
+    const bool implicit = scene_.coupling.scheme == "implicit";
     const std::size_t np = mapping_->particle_count(), nn = mapping_->node_count();
     const double dt_s = scene_.time.dt_s * scene_.coupling.k;
     const long every_windows = std::max(1L, scene_.time.output_every() / scene_.coupling.k);
@@ -273,43 +280,104 @@ private:
       if (checkpoint_windows_ > 0 && window_ > static_cast<long>(start_) &&
           window_ % checkpoint_windows_ == 0)
         save_checkpoint();
-      protocol::FluidAdvance adv;
-      adv.window = static_cast<std::uint64_t>(window_);
-      mapping_->particle_kinematics(state_.displacement, state_.velocity, state_.acceleration,
-                                    adv.displacement, adv.velocity, adv.acceleration);
-      auto t0 = Clock::now();
-      send("fluid", protocol::encode(adv));
-      const auto fr = protocol::decode_fluid_result(expect("fluid", MessageType::FluidResult), np);
-      const double rt_fluid = since(t0);
-      FSI_CHECK(fr.window == adv.window, "FluidResult for window " << fr.window << ", expected "
-                                                                   << adv.window);
-      const Eigen::VectorXd loads = mapping_->nodal_loads(fr.mean_pressure);
+      // One attempt at the window: the fluid moves the structural particles from y_n with the
+      // nodal velocity and acceleration given, the structure answers the window-mean loads.
+      const auto attempt = [&](const std::vector<double>& vel, const std::vector<double>& acc) {
+        Attempt a;
+        protocol::FluidAdvance adv;
+        adv.window = static_cast<std::uint64_t>(window_);
+        mapping_->particle_kinematics(state_.displacement, vel, acc, adv.displacement, adv.velocity,
+                                      adv.acceleration);
+        auto t0 = Clock::now();
+        send("fluid", protocol::encode(adv));
+        a.fr = protocol::decode_fluid_result(expect("fluid", MessageType::FluidResult), np);
+        a.rt_fluid = since(t0);
+        FSI_CHECK(a.fr.window == adv.window, "FluidResult for window " << a.fr.window << ", expected "
+                                                                       << adv.window);
+        a.loads = mapping_->nodal_loads(a.fr.mean_pressure);
+        protocol::StructureAdvance sa;
+        sa.window = adv.window;
+        sa.dt_s = dt_s;
+        sa.loads.assign(a.loads.data(), a.loads.data() + a.loads.size());
+        t0 = Clock::now();
+        send("structure", protocol::encode(sa));
+        a.next = protocol::decode_structure_result(expect("structure", MessageType::StructureResult), nn);
+        a.rt_structure = since(t0);
+        FSI_CHECK(a.next.window == adv.window + 1, "StructureResult for window " << a.next.window
+                                                       << ", expected " << adv.window + 1);
+        return a;
+      };
+      Attempt at;
+      int iterations = 1;
+      double residual = 0.0;
+      double latency = 0.0, fluid_s = 0.0, structure_s = 0.0;
+      const auto account = [&](const Attempt& a) {
+        latency += (a.rt_fluid - a.fr.compute_s) + (a.rt_structure - a.next.compute_s);
+        fluid_s += a.fr.compute_s;
+        structure_s += a.next.compute_s;
+      };
+      if (!implicit) {
+        at = attempt(state_.velocity, state_.acceleration);
+        account(at);
+      } else {
+        // Fixed-point iterations on the end-of-window displacement y_{n+1}, Aitken-relaxed
+        // (Kuettler & Wall 2008); the fluid moves the particles linearly from y_n to the
+        // iterate over the window (velocity (y - y_n) / dt_s, no acceleration).
+        const std::size_t m = 3 * nn;
+        std::vector<double> y(m), zero(m, 0.0), vel(m), r(m), r_prev;
+        for (std::size_t i = 0; i < m; ++i) y[i] = state_.displacement[i] + dt_s * state_.velocity[i];
+        double omega = scene_.coupling.relaxation;
+        for (iterations = 1;; ++iterations) {
+          if (iterations > 1)
+            for (const char* peer : {"fluid", "structure"})
+              send(peer, protocol::encode_frame(MessageType::Rewind, static_cast<std::uint64_t>(window_), ""));
+          for (std::size_t i = 0; i < m; ++i) vel[i] = (y[i] - state_.displacement[i]) / dt_s;
+          at = attempt(vel, zero);
+          account(at);
+          double rr = 0.0, yy = 0.0;
+          for (std::size_t i = 0; i < m; ++i) {
+            r[i] = at.next.displacement[i] - y[i];
+            rr += r[i] * r[i];
+            yy += at.next.displacement[i] * at.next.displacement[i];
+          }
+          residual = std::sqrt(rr / std::max(yy, 1e-300));
+          if (residual <= scene_.coupling.tolerance || rr == 0.0) break;
+          if (iterations >= scene_.coupling.max_iterations) {
+            ++unconverged_;
+            break;
+          }
+          if (!r_prev.empty()) {  // Aitken: omega = -omega (r_prev . dr) / |dr|^2
+            double num = 0.0, den = 0.0;
+            for (std::size_t i = 0; i < m; ++i) {
+              const double dr = r[i] - r_prev[i];
+              num += r_prev[i] * dr;
+              den += dr * dr;
+            }
+            if (den > 0.0) omega = -omega * num / den;
+          }
+          for (std::size_t i = 0; i < m; ++i) y[i] += omega * r[i];
+          r_prev = r;
+        }
+        iterations_total_ += iterations;
+        iterations_max_ = std::max(iterations_max_, iterations);
+      }
+      const Eigen::VectorXd& loads = at.loads;
+      const auto& fr = at.fr;
+      auto next = std::move(at.next);
       const Vec2 f_fluid = mapping_->fluid_force(fr.mean_pressure);
       Vec2 f_struct = Vec2::Zero();
       for (std::size_t i = 0; i < nn; ++i) f_struct += Vec2(loads[3 * i], loads[3 * i + 1]);
-      protocol::StructureAdvance sa;
-      sa.window = adv.window;
-      sa.dt_s = dt_s;
-      sa.loads.assign(loads.data(), loads.data() + loads.size());
-      t0 = Clock::now();
-      send("structure", protocol::encode(sa));
-      auto next = protocol::decode_structure_result(
-          expect("structure", MessageType::StructureResult), nn);
-      const double rt_structure = since(t0);
-      FSI_CHECK(next.window == adv.window + 1, "StructureResult for window " << next.window
-                                                   << ", expected " << adv.window + 1);
       // Work of the window's interface loads on the structure's displacement increment.
       for (std::size_t i = 0; i < 3 * nn; ++i)
         work_ += loads[static_cast<Eigen::Index>(i)] * (next.displacement[i] - state_.displacement[i]);
       state_ = std::move(next);
-      const double latency = (rt_fluid - fr.compute_s) + (rt_structure - state_.compute_s);
       exchange_ += latency;
-      fluid_total_ += fr.compute_s;
-      structure_total_ += state_.compute_s;
+      fluid_total_ += fluid_s;
+      structure_total_ += structure_s;
       const double t = static_cast<double>((window_ + 1) * scene_.coupling.k) * scene_.time.dt_s;
       out_->record(series, t,
                    {f_fluid.x(), f_fluid.y(), f_struct.x(), f_struct.y(), fr.force_x, fr.force_y,
-                    work_, latency, fr.compute_s, state_.compute_s, state_.energy_j});
+                    work_, latency, fluid_s, structure_s, state_.energy_j, double(iterations), residual});
       if ((window_ + 1) % every_windows == 0) out_->flush();
       summary_.steps = (window_ + 1) * scene_.coupling.k;
       summary_.simulated_time_s = t;
@@ -329,6 +397,15 @@ private:
     summary_.module_wall_s = {{"fluid", fluid_total_}, {"structure", structure_total_},
                               {"exchange", exchange_}};
     summary_.figures["interface_work_j"] = work_;
+    if (implicit) {
+      const double done = static_cast<double>(windows_ - static_cast<long>(start_));
+      summary_.figures["iterations_mean"] = static_cast<double>(iterations_total_) / std::max(1.0, done);
+      summary_.figures["iterations_max"] = iterations_max_;
+      summary_.figures["unconverged_windows"] = static_cast<double>(unconverged_);
+      if (unconverged_ > 0)
+        std::cerr << "[coupler] warning: " << unconverged_ << " windows stopped at coupling.max_iterations = "
+                  << scene_.coupling.max_iterations << " above coupling.tolerance" << std::endl;
+    }
     out_->flush();
   }
 
@@ -386,6 +463,14 @@ private:
   std::uint64_t start_ = 0;       ///< first window of this run (> 0: resumed)
   long checkpoint_windows_ = 0;   ///< windows between checkpoints (0: none)
   double work_ = 0.0, exchange_ = 0.0, fluid_total_ = 0.0, structure_total_ = 0.0;
+  long iterations_total_ = 0, unconverged_ = 0;  ///< implicit scheme
+  int iterations_max_ = 0;
+  struct Attempt {
+    protocol::FluidResult fr;
+    Eigen::VectorXd loads;
+    protocol::StructureResult next;
+    double rt_fluid = 0.0, rt_structure = 0.0;
+  };
   bool rejected_ = false;
 };
 

@@ -44,7 +44,7 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
     }
     hello.depth_m = depth_layers * solver.l0();
     link.send(protocol::encode(hello));
-    const double timeout = scene.coupling.timeout_s;
+    const double timeout = scene.coupling.participant_timeout_s();
     auto receive = [&]() { return link.receive_frame(timeout); };
     const auto accepted = protocol::accept_welcome(receive());
     if (!accepted) return 0;  // stopped before the run began
@@ -69,10 +69,33 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
     const std::size_t n = ids.size();
     std::vector<Vec2> d(n), v(n), a(n);
     const bool with_acceleration = scene.coupling.extrapolation == "acceleration";
+    const bool implicit = welcome.scheme == 1;
     std::vector<double> sum_p(n);
-    for (std::uint64_t w = start;; ++w) {
+    // Implicit scheme: the state at the start of the window being computed (restored on Rewind),
+    // and the snapshot of an output step written only once its window is accepted (the next
+    // window's first message), so that a repeated window leaves nothing behind in fluid.h5.
+    std::string window_start_state;
+    bool snapshot_due = false;
+    auto window_accepted = [&] {
+      if (snapshot_due) out.snapshot();
+      snapshot_due = false;
+    };
+    std::uint64_t w = start;
+    for (;;) {
       window = w;
       protocol::Frame f = receive();
+      if (f.header.type == protocol::MessageType::Rewind) {
+        FSI_CHECK(implicit && f.header.window + 1 == w && !window_start_state.empty(),
+                  "Rewind to window " << f.header.window << " (the fluid is at window " << w << ", scheme "
+                                      << (implicit ? "implicit" : "weak") << ")");
+        w = f.header.window;
+        protocol::Reader r(window_start_state, "fluid window state");
+        solver.restore_state(r);
+        out.file().discard_after(solver.time());
+        snapshot_due = false;
+        continue;
+      }
+      window_accepted();  // any other message: the last window stands
       if (f.header.type == protocol::MessageType::Checkpoint) {
         FSI_CHECK(f.header.window == w, "Checkpoint for window " << f.header.window << ", expected " << w);
         out.file().flush();  // everything up to this window is on disk before the state is
@@ -90,6 +113,11 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
       const auto t0 = std::chrono::steady_clock::now();
       const auto adv = protocol::decode_fluid_advance(f, n);
       FSI_CHECK(adv.window == w, "FluidAdvance for window " << adv.window << ", expected " << w);
+      if (implicit) {
+        protocol::Writer state;
+        solver.save_state(state);
+        window_start_state = state.bytes();
+      }
       for (std::size_t j = 0; j < n; ++j) {
         d[j] = Vec2(adv.displacement[2 * j], adv.displacement[2 * j + 1]);
         v[j] = Vec2(adv.velocity[2 * j], adv.velocity[2 * j + 1]);
@@ -110,7 +138,12 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
         }
         for (std::size_t j = 0; j < n; ++j) sum_p[j] += P.p[ids[j]];
         out.sample_probes();
-        if (solver.step_index() % every == 0) out.snapshot();
+        if (solver.step_index() % every == 0) {
+          if (implicit)
+            snapshot_due = true;  // output steps are window ends in this scheme (the coupler checks)
+          else
+            out.snapshot();
+        }
       }
       protocol::FluidResult r;
       r.window = w;
@@ -122,6 +155,7 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
       }
       r.compute_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       link.send(protocol::encode(r));
+      ++w;
     }
     out.file().flush();
     return 0;

@@ -35,7 +35,7 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
     for (const auto& b : scene.beams) hello.beam_widths.push_back(b.width_m);
     link.send(protocol::encode(hello));
 
-    const double timeout = scene.coupling.timeout_s;
+    const double timeout = scene.coupling.participant_timeout_s();
     auto receive = [&]() { return link.receive_frame(timeout); };
     const auto accepted = protocol::accept_welcome(receive());
     if (!accepted) return 0;  // stopped before the run began
@@ -80,9 +80,29 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
     }
     reply(start, 0.0);  // the initial (or restored) state, for the first window's kinematics
 
-    for (std::uint64_t w = start;; ++w) {
+    // Implicit scheme: the solver state at the start of the window being computed (restored on
+    // Rewind); a snapshot is written once its window is accepted (the next message that is not
+    // a Rewind), so that a repeated window leaves nothing behind in structure.h5.
+    const bool implicit = welcome.scheme == 1;
+    std::vector<double> window_start_state;
+    bool snapshot_due = false;
+    double snapshot_t = 0.0;
+    std::uint64_t w = start;
+    for (;;) {
       window = w;
       protocol::Frame f = receive();
+      if (f.header.type == protocol::MessageType::Rewind) {
+        FSI_CHECK(implicit && f.header.window + 1 == w && !window_start_state.empty(),
+                  "Rewind to window " << f.header.window << " (the structure is at window " << w
+                                      << ", scheme " << (implicit ? "implicit" : "weak") << ")");
+        w = f.header.window;
+        solver->restore_state(window_start_state);
+        out.file().discard_after(static_cast<double>(w * welcome.k) * welcome.dt_fluid_s);
+        snapshot_due = false;
+        continue;
+      }
+      if (snapshot_due) out.snapshot(snapshot_t, solver->state());  // the last window stands
+      snapshot_due = false;
       if (f.header.type == protocol::MessageType::Checkpoint) {
         FSI_CHECK(f.header.window == w, "Checkpoint for window " << f.header.window << ", expected "
                                                                  << w);
@@ -105,6 +125,7 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
                                                                << w);
       FSI_CHECK(std::abs(adv.dt_s - dt_s) <= 1e-12 * dt_s,
                 "StructureAdvance dt " << adv.dt_s << " s differs from k dt_f = " << dt_s);
+      if (implicit) window_start_state = solver->save_state();
       const long end_step = static_cast<long>(w + 1) * welcome.k;
       const double t = static_cast<double>(end_step) * welcome.dt_fluid_s;
       Eigen::VectorXd loads = Eigen::Map<const Eigen::VectorXd>(adv.loads.data(), adv.loads.size());
@@ -117,7 +138,15 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       reply(w + 1, compute);
       out.sample(t, solver->state(), solver->energy());
-      if (end_step / every != (end_step - welcome.k) / every) out.snapshot(t, solver->state());
+      if (end_step / every != (end_step - welcome.k) / every) {
+        if (implicit) {
+          snapshot_due = true;
+          snapshot_t = t;
+        } else {
+          out.snapshot(t, solver->state());
+        }
+      }
+      ++w;
     }
     out.file().flush();
     return 0;

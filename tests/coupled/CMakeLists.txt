@@ -23,3 +23,8 @@ add_test(NAME coupled.restart
          COMMAND ${FSI_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_restart.py
                  --bin $<TARGET_FILE_DIR:fsi-coupler> --cases ${cases} --work ${CMAKE_CURRENT_BINARY_DIR}/restart)
 set_tests_properties(coupled.restart PROPERTIES LABELS coupled TIMEOUT 900)
+# The implicit scheme (issue 6): converged windows, no trace of repeated ones, S1 within 5 %.
+add_test(NAME coupled.implicit
+         COMMAND ${FSI_SYSTEM_PYTHON} ${script} --bin $<TARGET_FILE_DIR:fsi-coupler> --cases ${cases}
+                 --work ${CMAKE_CURRENT_BINARY_DIR}/implicit implicit)
+set_tests_properties(coupled.implicit PROPERTIES LABELS coupled TIMEOUT 900)

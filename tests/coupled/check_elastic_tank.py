@@ -11,6 +11,12 @@ CHECK is one of
                solved standalone by fsi-structure (`cases/lateral-wall-hydrostatic`, 4.477 mm).
                Tolerance and reference: issue 4, acceptance (a) and (b). `./fsi validate
                coupling` runs the case's full 1 s (--end 1 --measure-from 0.5).
+  implicit     the same case with coupling.scheme = "implicit" (k = 1), cut to 0.2 s, S1 averaged
+               over [0.1, 0.2] s within the same 5 %; and the scheme's bookkeeping: every window
+               converged (residual <= coupling.tolerance), more than one iteration per window on
+               average (the 7.2 kg/m^2 wall against ~113 kg/m^2 of added mass does not converge
+               in one), and no repeated window left a trace: probe and snapshot times strictly
+               increasing, one sample per window (issue 6, strong coupling)
   python       the same with tests/participants/python_structure.py in place of fsi-structure
                (structure.command): the protocol implemented outside C++ couples with the real
                fluid and gives the same static deflection within the same 5 % (acceptance (c)).
@@ -67,7 +73,7 @@ def main():
     ap.add_argument("--end", type=float, default=END_S, help="time.end of the coupled run [s]")
     ap.add_argument("--measure-from", type=float, default=MEASURE_FROM_S,
                     help="S1 is averaged from this time to the end [s]")
-    ap.add_argument("check", choices=["hydrostatic", "python"])
+    ap.add_argument("check", choices=["hydrostatic", "python", "implicit"])
     a = ap.parse_args()
     a.work.mkdir(parents=True, exist_ok=True)
 
@@ -75,6 +81,8 @@ def main():
     _, d = s1(a.work / "standalone")
     reference = float(d[-1])
 
+    if a.check == "implicit":
+        return check_implicit(a, reference)
     overrides = [f"coupling.k={a.k}", f"time.end={a.end}"]
     if a.check == "python":
         overrides.append(f'structure.command="{PY_STRUCTURE}"')
@@ -91,6 +99,30 @@ def main():
     print(f"{'ok  ' if ok else 'FAIL'}  {a.check} k = {a.k}: S1 mean over t >= {a.measure_from} s "
           f"{mean * 1e3:.3f} mm (std {d[m].std() * 1e3:.3f} mm), standalone {reference * 1e3:.3f} mm, "
           f"ratio {ratio:.4f} (tolerance {TOLERANCE:.0%}); wall {summary.get('wall_time_s', 0):.1f} s")
+    return 0 if ok else 1
+
+
+def check_implicit(a, reference):
+    out = a.work / "coupled-implicit"
+    summary = launch(a.bin, a.cases / "elastic-tank-hydrostatic" / "case.toml", out,
+                     ["coupling.scheme=implicit", "time.end=0.2"])
+    t, d = s1(out)
+    mean = float(d[t >= 0.1].mean())
+    ratio = mean / reference
+    with h5py.File(out / "coupling.h5") as f:
+        it, res = f["/probes/interface/iterations"][()], f["/probes/interface/residual"][()]
+        tc = f["/probes/interface/time"][()]
+    with h5py.File(out / "fluid.h5") as f:
+        tf, ts = f["/probes/bottom/time"][()], f["/snapshots/time"][()]
+    windows = int(summary["counts"]["windows"])
+    clean = all(len(x) > 1 and np.all(np.diff(x) > 0) for x in (t, tc, tf, ts)) and len(tc) == windows \
+        and len(t) == windows + 1
+    ok = abs(ratio - 1.0) <= TOLERANCE and res.max() <= 1e-4 and it.mean() > 1.0 and clean
+    print(f"{'ok  ' if ok else 'FAIL'}  implicit: S1 mean over t >= 0.1 s {mean * 1e3:.3f} mm, standalone "
+          f"{reference * 1e3:.3f} mm, ratio {ratio:.4f} (tolerance {TOLERANCE:.0%}); iterations mean "
+          f"{it.mean():.2f} max {int(it.max())}, residual max {res.max():.2e} (1e-4); samples: structure "
+          f"{len(t)}, coupling {len(tc)} for {windows} windows, strictly increasing: {clean}; "
+          f"wall {summary.get('wall_time_s', 0):.1f} s")
     return 0 if ok else 1
 
 

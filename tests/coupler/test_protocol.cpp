@@ -60,7 +60,7 @@ TEST(Protocol, MalformedFramesAreRejectedNamingTheField) {
   bad = good;
   bad[4] = 9;
   EXPECT_EQ(error_of([&] { frame_of(bad); }),
-            "message from test: field version is 9, this build speaks 2");
+            "message from test: field version is 9, this build speaks 3");
   bad = good;
   bad[6] = 99;
   EXPECT_EQ(error_of([&] { frame_of(bad); }),

@@ -33,7 +33,8 @@ int protocol(const std::uint8_t* data, std::size_t size) {
       case MessageType::Stop:
       case MessageType::Failed:
       case MessageType::CheckpointDone: (void)protocol_ns::decode_reason(f); break;
-      case MessageType::Checkpoint: break;
+      case MessageType::Checkpoint:
+      case MessageType::Rewind: break;
     }
   } catch (const fsi::Error&) {
   }

@@ -1,4 +1,4 @@
-"""fsip: a small Python implementation of the FSIP wire protocol, version 2 (docs/protocol.md).
+"""fsip: a small Python implementation of the FSIP wire protocol, version 3 (docs/protocol.md).
 
 Shared by python_structure.py (a real structural participant) and fake_fluid.py (a FAKE fluid for
 protocol tests). Needs Debian's Python 3.11 with python3-zmq and python3-numpy
@@ -35,7 +35,7 @@ from pathlib import Path
 import numpy as np
 
 MAGIC = b"FSIP"
-VERSION = 2
+VERSION = 3
 HEADER_SIZE = 24
 MAX_PAYLOAD = 256 << 20  # bytes
 MAX_STRING = 4096  # bytes
@@ -79,6 +79,7 @@ class MessageType(enum.IntEnum):
     StructureResult = 21
     Checkpoint = 30
     CheckpointDone = 31
+    Rewind = 32
     Stop = 40
     Failed = 41
 
@@ -377,6 +378,7 @@ class Welcome:
     k: int
     windows: int
     start_window: int = 0  # > 0: resume from the checkpoint of that window
+    scheme: int = 0        # 0 weak, 1 implicit (windows may be repeated after a Rewind)
 
     def encode(self) -> bytes:
         w = Writer("Welcome")
@@ -384,13 +386,14 @@ class Welcome:
         w.i64(self.k)
         w.i64(self.windows)
         w.i64(self.start_window)
+        w.i64(self.scheme)
         return encode_frame(MessageType.Welcome, 0, w.bytes())
 
 
 def decode_welcome(f: Frame) -> Welcome:
     _expect(f, MessageType.Welcome)
     r = Reader(f.payload, "Welcome")
-    m = Welcome(r.f64("dt_fluid"), r.i64("k"), r.i64("windows"), r.i64("start_window"))
+    m = Welcome(r.f64("dt_fluid"), r.i64("k"), r.i64("windows"), r.i64("start_window"), r.i64("scheme"))
     r.finish()
     if not (m.dt_fluid > 0 and m.k >= 1 and m.windows >= 1):
         raise ProtocolError("message Welcome: fields dt_fluid, k and windows must be positive")
@@ -583,14 +586,14 @@ class Link:
             if os.getppid() != self._parent:
                 raise FsipError("the coupler that started this process has gone; stopping")
         raise FsipError(f"no message from the coupler at {self.endpoint} for {timeout_s:g} s "
-                        "(coupling.timeout); stopping")
+                        "(2 coupling.timeout + 5 s); stopping")
 
     def close(self) -> None:
         self._sock.close()
         self._ctx.term()
 
 
-NO_CHECKPOINTS = ("keeps no checkpoints (the Python participants implement protocol version 2 "
+NO_CHECKPOINTS = ("keeps no checkpoints (the Python participants implement protocol version 3 "
                   "without Checkpoint); run without time.checkpoint_interval and --resume")
 
 
@@ -605,6 +608,9 @@ def receive_welcome(link: Link, timeout_s: float, role: str) -> Welcome:
     m = decode_welcome(f)
     if m.start_window > 0:
         raise FsipError(f"{role} cannot resume at window {m.start_window}: it {NO_CHECKPOINTS}")
+    if m.scheme != 0:
+        raise FsipError(f"{role} implements the weak scheme only (coupling.scheme = \"weak\"); "
+                        "the implicit scheme needs a participant that handles Rewind")
     return m
 
 
@@ -698,7 +704,10 @@ def time_steps(doc: dict) -> tuple[int, float]:
 
 
 def coupling_timeout(doc: dict) -> float:
-    return float(table(doc, "coupling").get("timeout", 30.0))
+    """How long a participant waits for the coupler: 2 coupling.timeout + 5 s, longer than the
+    coupler waits for a participant, so that the coupler names a hung participant (as
+    CouplingParams::participant_timeout_s in common/case.hpp)."""
+    return 2.0 * float(table(doc, "coupling").get("timeout", 30.0)) + 5.0
 
 
 @dataclasses.dataclass

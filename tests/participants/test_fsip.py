@@ -20,7 +20,7 @@ import fake_fluid  # noqa: E402
 import python_structure  # noqa: E402
 
 
-def frame_bytes(mtype, payload, window=0, magic=b"FSIP", version=2, size=None):
+def frame_bytes(mtype, payload, window=0, magic=b"FSIP", version=3, size=None):
     size = len(payload) if size is None else size
     return struct.pack("<4sHHQQ", magic, version, mtype, window, size) + payload
 

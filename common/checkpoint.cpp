@@ -20,6 +20,11 @@ fs::path file(const fs::path& results_dir, const std::string& role, std::uint64_
 }
 
 namespace {
+/// The checkpoint file format, independent of the wire protocol's version: a newer build keeps
+/// reading the checkpoints of a run that an older one started (the header is an FSIP frame
+/// header whose version field holds this number).
+constexpr std::uint16_t kFormat = 2;
+
 void fsync_path(const fs::path& p, int flags) {
   const int fd = ::open(p.c_str(), flags);
   FSI_CHECK(fd >= 0, "checkpoint: cannot open " << p << ": " << std::strerror(errno));
@@ -50,9 +55,9 @@ void save(const fs::path& results_dir, const std::string& role, std::uint64_t wi
   fs::create_directories(folder(results_dir));
   protocol::Writer w;
   w.str(role);
-  write_atomically(file(results_dir, role, window),
-                   protocol::encode_frame(protocol::MessageType::Checkpoint, window,
-                                          w.bytes() + state.bytes()));
+  std::string bytes = protocol::encode_frame(protocol::MessageType::Checkpoint, window, w.bytes() + state.bytes());
+  std::memcpy(bytes.data() + 4, &kFormat, sizeof kFormat);  // little-endian hosts only, as the protocol
+  write_atomically(file(results_dir, role, window), bytes);
 }
 
 std::string load(const fs::path& results_dir, const std::string& role, std::uint64_t window) {
@@ -61,7 +66,12 @@ std::string load(const fs::path& results_dir, const std::string& role, std::uint
   FSI_CHECK(in, "checkpoint " << p << " is missing: the run cannot resume at window " << window);
   std::ostringstream ss;
   ss << in.rdbuf();
-  const std::string bytes = ss.str();
+  std::string bytes = ss.str();
+  std::uint16_t format = 0;
+  if (bytes.size() >= protocol::kHeaderSize) std::memcpy(&format, bytes.data() + 4, sizeof format);
+  FSI_CHECK(bytes.size() < protocol::kHeaderSize || format == kFormat,
+            "checkpoint " << p << " has format " << format << ", this build reads format " << kFormat);
+  std::memcpy(bytes.data() + 4, &protocol::kVersion, sizeof protocol::kVersion);  // for decode_frame's check
   const protocol::Frame f = protocol::decode_frame(bytes.data(), bytes.size(), p.string());
   FSI_CHECK(f.header.type == protocol::MessageType::Checkpoint && f.header.window == window,
             "checkpoint " << p << " holds " << protocol::to_string(f.header.type) << " of window "

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <toml++/toml.h>
 
@@ -189,7 +190,13 @@ int ResultsFile::add_probe(const std::string& probe, const std::vector<Quantity>
     const hsize_t keep = rows_until(p.time, impl_->keep_until);
     truncate_rows(p.time, keep);
     for (const auto& q : quantities) {
-      FSI_CHECK(g.nameExists(q.name), "cannot resume " << path_ << ": probe " << at << " has no " << q.name);
+      if (!g.nameExists(q.name)) {  // a quantity a newer build records: NaN before the resume
+        p.values.push_back(make_extendible(g, q.name, 1, nullptr, H5::PredType::NATIVE_DOUBLE, 4096));
+        string_attr(p.values.back(), "unit", q.unit);
+        const std::vector<double> nan(keep, std::numeric_limits<double>::quiet_NaN());
+        append_rows(p.values.back(), nan.data(), keep, H5::PredType::NATIVE_DOUBLE);
+        continue;
+      }
       p.values.push_back(g.openDataSet(q.name));
       truncate_rows(p.values.back(), keep);
     }

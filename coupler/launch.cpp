@@ -87,6 +87,39 @@ std::string read_text(const fs::path& p) {
   return ss.str();
 }
 
+/// The first key of `was` (dotted path) whose value `now` does not have, or "" when every key of
+/// `was` resolves to the same value in `now`. Keys only `now` has are defaults a newer build
+/// added, which the earlier run had as built-in behaviour.
+std::string first_difference(const toml::node& was, const toml::node& now, const std::string& at) {
+  if (const auto* t = was.as_table()) {
+    const auto* u = now.as_table();
+    if (!u) return at;
+    for (const auto& [k, v] : *t) {
+      const std::string key = at.empty() ? std::string(k.str()) : at + "." + std::string(k.str());
+      const toml::node* w = u->get(k.str());
+      if (!w) return key;
+      if (std::string d = first_difference(v, *w, key); !d.empty()) return d;
+    }
+    return "";
+  }
+  if (const auto* a = was.as_array()) {
+    const auto* b = now.as_array();
+    if (!b || a->size() != b->size()) return at;
+    for (std::size_t i = 0; i < a->size(); ++i)
+      if (std::string d = first_difference(*a->get(i), *b->get(i), at + "." + std::to_string(i)); !d.empty()) return d;
+    return "";
+  }
+  if (was.type() != now.type()) return at;
+  const bool same = was.visit([&](auto&& x) -> bool {
+    using T = std::decay_t<decltype(x)>;
+    if constexpr (toml::is_value<T>)
+      return x == *now.as<typename T::value_type>();
+    else
+      return false;
+  });
+  return same ? "" : at;
+}
+
 /// launch.toml: how the run was started, so that --resume starts it again the same way.
 void write_launch_record(const LaunchOptions& o) {
   toml::array sets;
@@ -122,10 +155,16 @@ int launch(const LaunchOptions& given) {
   if (resume) {
     FSI_CHECK(scene.coupled(), "--resume " << o.out_dir << ": checkpoints are kept by coupled runs "
                                               "only, and " << scene.file << " is not one");
-    FSI_CHECK(read_text(fs::path(o.out_dir) / "case.resolved.toml") == resolved_text(scene, o.overrides),
-              "--resume " << o.out_dir << ": " << scene.file << " has changed since the run started "
-                          << "(it no longer resolves to " << o.out_dir << "/case.resolved.toml); "
-                          << "restore it, or start a new run");
+    std::string diff;
+    try {
+      diff = first_difference(toml::parse(read_text(fs::path(o.out_dir) / "case.resolved.toml")),
+                              toml::parse(scene.resolved_toml), "");
+    } catch (const toml::parse_error& e) {
+      FSI_FAIL("--resume " << o.out_dir << ": case.resolved.toml: " << e.description());
+    }
+    FSI_CHECK(diff.empty(), "--resume " << o.out_dir << ": " << scene.file << " has changed since the run "
+                                        << "started: key " << diff << " no longer resolves as in " << o.out_dir
+                                        << "/case.resolved.toml; restore it, or start a new run");
   }
   const auto effects = active_effects(scene);
   auto processes = needed_processes(scene);

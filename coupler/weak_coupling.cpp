@@ -170,6 +170,7 @@ private:
                             << ", the run has only " << windows_);
       start_ = *latest;
     }
+    open_results();
     protocol::Welcome w;
     w.dt_fluid_s = scene_.time.dt_s;
     w.k = scene_.coupling.k;
@@ -258,17 +259,23 @@ private:
               << std::endl;
   }
 
-  void loop() {
+  /// coupling.h5, opened before the Welcome: a resume that cannot continue it fails before the
+  /// participants cut their files back to the checkpoint.
+  void open_results() {
     const std::string h5 = (fs::path(o_.out_dir) / "coupling.h5").string();
     const double t_start = static_cast<double>(start_ * scene_.coupling.k) * scene_.time.dt_s;
     out_ = start_ > 0 ? std::make_unique<ResultsFile>(h5, scene_, "coupler", t_start)
                       : std::make_unique<ResultsFile>(h5, scene_, "coupler");
-    const int series = out_->add_probe(
+    series_ = out_->add_probe(
         "interface", {{"force_fluid_x", "N"}, {"force_fluid_y", "N"}, {"force_structure_x", "N"},
                       {"force_structure_y", "N"}, {"force_reported_x", "N/m"},
                       {"force_reported_y", "N/m"}, {"work", "J"}, {"latency", "s"},
                       {"fluid_compute", "s"}, {"structure_compute", "s"}, {"structure_energy", "J"},
                       {"iterations", "1"}, {"residual", "1"}});
+  }
+
+  void loop() {
+    const int series = series_;
     const bool implicit = scene_.coupling.scheme == "implicit";
     const std::size_t np = mapping_->particle_count(), nn = mapping_->node_count();
     const double dt_s = scene_.time.dt_s * scene_.coupling.k;
@@ -465,6 +472,7 @@ private:
   double work_ = 0.0, exchange_ = 0.0, fluid_total_ = 0.0, structure_total_ = 0.0;
   long iterations_total_ = 0, unconverged_ = 0;  ///< implicit scheme
   int iterations_max_ = 0;
+  int series_ = -1;  ///< the "interface" probe of coupling.h5
   struct Attempt {
     protocol::FluidResult fr;
     Eigen::VectorXd loads;

@@ -392,11 +392,14 @@ private:
         last_progress = Clock::now();
         const double frac = double(window_ + 1) / double(windows_);
         const double el = since(t_run);
+        // Rates and ETA from this run's own windows (a resumed run started at start_).
+        const double done = double(window_ + 1 - static_cast<long>(start_)) / double(windows_ - static_cast<long>(start_));
         char line[160];
         std::snprintf(line, sizeof line,
                       "[coupler] t = %.4f s of %.4f s (%5.1f%%), %.0f fluid steps/s, ETA %s",
-                      t, scene_.time.end_s, 100.0 * frac, double(summary_.steps) / std::max(el, 1e-9),
-                      hms(el * (1.0 - frac) / std::max(frac, 1e-12)).c_str());
+                      t, scene_.time.end_s, 100.0 * frac,
+                      double((window_ + 1 - static_cast<long>(start_)) * scene_.coupling.k) / std::max(el, 1e-9),
+                      hms(el * (1.0 - done) / std::max(done, 1e-12)).c_str());
         std::cerr << (tty ? "\r" : "") << line << (tty ? "" : "\n") << std::flush;
       }
     }

@@ -179,6 +179,15 @@ std::vector<T> Reader::array(const char* field, long expected, const char* type_
   return v;
 }
 
+std::vector<double> Reader::f64s(const char* field, long expected, int per, const char* entity) {
+  std::vector<double> v = array<double>(field, expected, " (as announced at the handshake)");
+  for (std::size_t i = 0; i < v.size(); ++i)
+    FSI_CHECK(std::isfinite(v[i]), "message " << msg_ << ": field " << field << "[" << i << "] (" << entity << " "
+                                              << i / per << ", component " << i % per << ") is not finite ("
+                                              << v[i] << ")");
+  return v;
+}
+
 std::vector<double> Reader::f64s(const char* field, long expected) {
   std::vector<double> v = array<double>(field, expected, " (as announced at the handshake)");
   for (std::size_t i = 0; i < v.size(); ++i)
@@ -335,9 +344,9 @@ FluidAdvance decode_fluid_advance(const Frame& f, std::size_t particles) {
   FluidAdvance m;
   m.window = f.header.window;
   const long n2 = static_cast<long>(2 * particles);
-  m.displacement = r.f64s("displacement", n2);
-  m.velocity = r.f64s("velocity", n2);
-  m.acceleration = r.f64s("acceleration", n2);
+  m.displacement = r.f64s("displacement", n2, 2, "particle");
+  m.velocity = r.f64s("velocity", n2, 2, "particle");
+  m.acceleration = r.f64s("acceleration", n2, 2, "particle");
   r.finish();
   return m;
 }
@@ -378,7 +387,7 @@ StructureAdvance decode_structure_advance(const Frame& f, std::size_t nodes) {
   m.window = f.header.window;
   m.dt_s = r.f64("dt");
   FSI_CHECK(m.dt_s > 0, "message StructureAdvance: field dt must be > 0, got " << m.dt_s);
-  m.loads = r.f64s("loads", static_cast<long>(3 * nodes));
+  m.loads = r.f64s("loads", static_cast<long>(3 * nodes), 3, "node");
   r.finish();
   return m;
 }
@@ -399,9 +408,9 @@ StructureResult decode_structure_result(const Frame& f, std::size_t nodes) {
   StructureResult m;
   m.window = f.header.window;
   const long n3 = static_cast<long>(3 * nodes);
-  m.displacement = r.f64s("displacement", n3);
-  m.velocity = r.f64s("velocity", n3);
-  m.acceleration = r.f64s("acceleration", n3);
+  m.displacement = r.f64s("displacement", n3, 3, "node");
+  m.velocity = r.f64s("velocity", n3, 3, "node");
+  m.acceleration = r.f64s("acceleration", n3, 3, "node");
   m.energy_j = r.f64("energy");
   m.compute_s = r.f64("compute_s");
   r.finish();

@@ -94,6 +94,9 @@ public:
   std::string str(const char* field);
   /// Array of doubles; `expected` >= 0 requires that count; all entries finite.
   std::vector<double> f64s(const char* field, long expected = -1);
+  /// The same for `per` values per `entity` ("node", "particle"): a non-finite entry is named
+  /// by its entity and component too, e.g. "displacement[37] (node 12, component 1)".
+  std::vector<double> f64s(const char* field, long expected, int per, const char* entity);
   std::vector<std::int32_t> i32s(const char* field, long expected = -1);
   /// Throws if bytes remain.
   void finish();

@@ -111,3 +111,18 @@ TEST(Protocol, WelcomeCarriesTheResumeWindow) {
   EXPECT_EQ(ck.header.type, MessageType::Checkpoint);
   EXPECT_EQ(ck.header.window, 7u);
 }
+
+// Issue 7: non-finite interface data is reported with the window (header) and the node.
+TEST(Protocol, NonFiniteNodalValueNamesTheNode) {
+  protocol::StructureResult r;
+  r.window = 9;
+  r.displacement = {0, 0, 0, 0, 0, 0};
+  r.velocity = r.displacement;
+  r.acceleration = r.displacement;
+  std::string bytes = protocol::encode(r);
+  const double inf = std::numeric_limits<double>::infinity();
+  std::memcpy(bytes.data() + protocol::kHeaderSize + 8 + 4 * 8, &inf, 8);  // displacement[4]
+  EXPECT_EQ(error_of([&] { protocol::decode_structure_result(frame_of(bytes), 2); }),
+            "message StructureResult: field displacement[4] (node 1, component 1) is not finite (inf)");
+  EXPECT_EQ(frame_of(bytes).header.window, 9u);
+}

@@ -59,7 +59,8 @@ MpsSolver::MpsSolver(const Case& c, const SolverOptions& opt) : opt_(opt) {
   motion_ = TankMotion(c.motion);
 
   P_ = generate_particles(c, &gen_);
-  moving_walls_ = c.motion.active() || std::any_of(P_.body.begin(), P_.body.end(), [](int b) { return b >= 0; });
+  elastic_walls_ = std::any_of(P_.body.begin(), P_.body.end(), [](int b) { return b >= 0; });
+  moving_walls_ = c.motion.active() || elastic_walls_;
   has_list_.resize(P_.x.size());
   for (int i = 0; i < P_.size(); ++i) has_list_[i] = P_.kind[i] != Kind::Dummy;
 
@@ -93,6 +94,7 @@ void MpsSolver::set_boundary_motion(int i, const Vec2& d_ext, const Vec2& v_ext)
   P_.d_ext[i] = d_ext;
   P_.v_ext[i] = v_ext;
   moving_walls_ = true;
+  elastic_walls_ = true;  // the guard's domain follows prescribed boundary displacement
 }
 
 void MpsSolver::search() {
@@ -268,6 +270,7 @@ void MpsSolver::step() {
     }
   timers_.correction += seconds_since(t0);
   ++timers_.steps;
+  update_domain();
   check_guards();
 }
 
@@ -275,6 +278,21 @@ std::vector<double> MpsSolver::sample_probes() const {
   std::vector<double> s;
   for (const auto& pr : probes_) s.push_back(pr.sample(P_));
   return s;
+}
+
+void MpsSolver::update_domain() {
+  // Elastic walls bend outward: the domain is the box of the boundary particles where they are
+  // now (tank frame, x_ref + d_ext), not where the scene drew them (a wall bent 21 mm outward
+  // held water beyond the drawn box's margin: cases/elastic-tank-roll at l0 = 0.004 m).
+  if (!elastic_walls_) return;
+  Vec2 lo = Vec2::Constant(1e300), hi = Vec2::Constant(-1e300);
+  for (int i = 0; i < P_.size(); ++i)
+    if (P_.kind[i] != Kind::Fluid) {
+      lo = lo.cwiseMin(P_.x_ref[i] + P_.d_ext[i]);
+      hi = hi.cwiseMax(P_.x_ref[i] + P_.d_ext[i]);
+    }
+  dom_lo_ = lo - Vec2::Constant(opt_.domain_margin_l0 * l0_);
+  dom_hi_ = hi + Vec2::Constant(opt_.domain_margin_l0 * l0_);
 }
 
 void MpsSolver::check_guards() const {

@@ -170,6 +170,8 @@ private:
   Vec2 g_;
   long step_ = 0;
   bool moving_walls_ = false;  ///< [motion] or elastic walls: boundary kinematics every step
+  bool elastic_walls_ = false;  ///< some boundary particles move with a beam: the domain follows
+  void update_domain();
   Particles P_;
   GenerationReport gen_;
   TankMotion motion_;

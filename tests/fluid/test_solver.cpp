@@ -121,3 +121,16 @@ TEST(MovingWater, FreeSloshingGainsNoEnergy) {
   EXPECT_LE(r.late_kinetic_j_m, r.early_kinetic_j_m);
   EXPECT_NEAR(r.omega_rad_s, r.omega_lin_rad_s, 0.05 * r.omega_lin_rad_s);
 }
+
+// The escape guard's domain follows boundary particles that the coupling moves (an elastic wall
+// bent 21 mm outward held water beyond the drawn tank's margin: cases/elastic-tank-roll).
+TEST(Guards, DomainFollowsDisplacedWalls) {
+  fsi::Case c = test::hydrostatic(0.01, 0.2, 0.15, 0.1);
+  MpsSolver s(c);
+  const double before = s.domain_max().x();
+  const auto& P = s.particles();
+  for (int i = 0; i < P.size(); ++i)
+    if (P.kind[i] != Kind::Fluid && P.x_ref[i].x() > 0.19) s.set_boundary_motion(i, fsi::Vec2(0.05, 0.0), fsi::Vec2::Zero());
+  s.step();
+  EXPECT_NEAR(s.domain_max().x(), before + 0.05, 1e-12);
+}

@@ -7,7 +7,11 @@
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-DEFAULT_CASE="cases/roof-beam-step"
+DEFAULT_CASE="cases/elastic-tank-roll"
+# With no CASE_DIR, `./fsi run` previews the paper's elastic tank at l0 = 0.01 m up to its first
+# roof impacts (t/T ~ 1.4): minutes on 2 cores. `./fsi run cases/elastic-tank-roll` is the paper's
+# l0 = 0.004 m (about 35 min for its 2.5 s here; the ten periods with --set time.end=11.68).
+DEFAULT_SETS=(--set fluid.l0=0.01 --set time.end=1.8)
 PY=/usr/bin/python3   # Debian's python, which sees python3-numpy/matplotlib/h5py
 # OpenMP threads wait passively: spinning ones starve the other processes of a run on 2 cores
 # (measured 1.7x, docs/performance.md); a user setting wins.
@@ -21,7 +25,7 @@ PACKAGES=(cmake ninja-build g++ pkg-config libeigen3-dev libzmq3-dev cppzmq-dev 
 usage() {
   cat <<USAGE
 usage: ./fsi <command> [options]
-  run [CASE_DIR] [--out DIR] [--set KEY=VALUE]...  run a scene (default $DEFAULT_CASE)
+  run [CASE_DIR] [--out DIR] [--set KEY=VALUE]...  run a scene (default: $DEFAULT_CASE previewed at l0 = 0.01 m to 1.8 s)
   run --resume RESULTS_DIR                         continue a coupled run from its latest checkpoint
   test [--sanitize]                                build and run the test suite
   plot RESULTS_DIR                                 redraw the plots of a run
@@ -76,9 +80,10 @@ case "$cmd" in
     mkdir -p "$ROOT/build"
     build "$ROOT/build"
     case_dir="$DEFAULT_CASE"
-    if [[ $# -gt 0 && "$1" != --* ]]; then case_dir="$1"; shift; fi
     out=""
-    args=()
+    args=("${DEFAULT_SETS[@]}")
+    if [[ $# -gt 0 && "$1" != --* ]]; then case_dir="$1"; shift; args=(); fi
+    [[ ${#args[@]} -gt 0 ]] && out="results/elastic-tank-roll-preview"
     while [[ $# -gt 0 ]]; do
       case "$1" in
         --resume)

@@ -64,21 +64,7 @@ MpsSolver::MpsSolver(const Case& c, const SolverOptions& opt) : opt_(opt) {
   has_list_.resize(P_.x.size());
   for (int i = 0; i < P_.size(); ++i) has_list_[i] = P_.kind[i] != Kind::Dummy;
 
-  dom_lo_ = Vec2::Constant(1e300);
-  dom_hi_ = Vec2::Constant(-1e300);
-  for (int i = 0; i < P_.size(); ++i)
-    if (P_.kind[i] != Kind::Fluid) {
-      dom_lo_ = dom_lo_.cwiseMin(P_.x_ref[i]);
-      dom_hi_ = dom_hi_.cwiseMax(P_.x_ref[i]);
-    }
-  if (dom_lo_.x() > dom_hi_.x()) {  // no walls: fluid box
-    for (int i = 0; i < P_.size(); ++i) {
-      dom_lo_ = dom_lo_.cwiseMin(P_.x[i]);
-      dom_hi_ = dom_hi_.cwiseMax(P_.x[i]);
-    }
-  }
-  dom_lo_ -= Vec2::Constant(opt_.domain_margin_l0 * l0_);
-  dom_hi_ += Vec2::Constant(opt_.domain_margin_l0 * l0_);
+  update_domain();
 
   for (const ProbeSpec& ps : c.probes)
     if (ps.kind == "pressure") {
@@ -270,7 +256,7 @@ void MpsSolver::step() {
     }
   timers_.correction += seconds_since(t0);
   ++timers_.steps;
-  update_domain();
+  if (elastic_walls_) update_domain();
   check_guards();
 }
 
@@ -281,15 +267,19 @@ std::vector<double> MpsSolver::sample_probes() const {
 }
 
 void MpsSolver::update_domain() {
-  // Elastic walls bend outward: the domain is the box of the boundary particles where they are
-  // now (tank frame, x_ref + d_ext), not where the scene drew them (a wall bent 21 mm outward
-  // held water beyond the drawn box's margin: cases/elastic-tank-roll at l0 = 0.004 m).
-  if (!elastic_walls_) return;
+  // The box of the boundary particles where they are now (tank frame, x_ref + d_ext): elastic
+  // walls bend outward, and a wall bent 21 mm held water beyond the drawn box's margin
+  // (cases/elastic-tank-roll at l0 = 0.004 m). Without walls, the fluid's own box.
   Vec2 lo = Vec2::Constant(1e300), hi = Vec2::Constant(-1e300);
   for (int i = 0; i < P_.size(); ++i)
     if (P_.kind[i] != Kind::Fluid) {
       lo = lo.cwiseMin(P_.x_ref[i] + P_.d_ext[i]);
       hi = hi.cwiseMax(P_.x_ref[i] + P_.d_ext[i]);
+    }
+  if (lo.x() > hi.x())
+    for (int i = 0; i < P_.size(); ++i) {
+      lo = lo.cwiseMin(P_.x[i]);
+      hi = hi.cwiseMax(P_.x[i]);
     }
   dom_lo_ = lo - Vec2::Constant(opt_.domain_margin_l0 * l0_);
   dom_hi_ = hi + Vec2::Constant(opt_.domain_margin_l0 * l0_);

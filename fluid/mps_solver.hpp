@@ -171,7 +171,7 @@ private:
   long step_ = 0;
   bool moving_walls_ = false;  ///< [motion] or elastic walls: boundary kinematics every step
   bool elastic_walls_ = false;  ///< some boundary particles move with a beam: the domain follows
-  void update_domain();
+  void update_domain();  ///< the escape guard's box (constructor; every step with elastic walls)
   Particles P_;
   GenerationReport gen_;
   TankMotion motion_;

@@ -255,16 +255,14 @@ private:
                                     "different runs in "
                                  << checkpoint::folder(o_.out_dir) << "?)");
     std::cout << "[coupler] resuming at window " << start_ << " of " << windows_ << " (t = "
-              << static_cast<double>(start_ * scene_.coupling.k) * scene_.time.dt_s << " s)"
-              << std::endl;
+              << time_at(static_cast<long>(start_)) << " s)" << std::endl;
   }
 
   /// coupling.h5, opened before the Welcome: a resume that cannot continue it fails before the
   /// participants cut their files back to the checkpoint.
   void open_results() {
     const std::string h5 = (fs::path(o_.out_dir) / "coupling.h5").string();
-    const double t_start = static_cast<double>(start_ * scene_.coupling.k) * scene_.time.dt_s;
-    out_ = start_ > 0 ? std::make_unique<ResultsFile>(h5, scene_, "coupler", t_start)
+    out_ = start_ > 0 ? std::make_unique<ResultsFile>(h5, scene_, "coupler", time_at(static_cast<long>(start_)))
                       : std::make_unique<ResultsFile>(h5, scene_, "coupler");
     series_ = out_->add_probe(
         "interface", {{"force_fluid_x", "N"}, {"force_fluid_y", "N"}, {"force_structure_x", "N"},
@@ -274,8 +272,10 @@ private:
                       {"iterations", "1"}, {"residual", "1"}});
   }
 
+  /// Time at the start of window w [s]: always a step count times dt.
+  double time_at(long w) const { return static_cast<double>(w * scene_.coupling.k) * scene_.time.dt_s; }
+
   void loop() {
-    const int series = series_;
     const bool implicit = scene_.coupling.scheme == "implicit";
     const std::size_t np = mapping_->particle_count(), nn = mapping_->node_count();
     const double dt_s = scene_.time.dt_s * scene_.coupling.k;
@@ -381,8 +381,8 @@ private:
       exchange_ += latency;
       fluid_total_ += fluid_s;
       structure_total_ += structure_s;
-      const double t = static_cast<double>((window_ + 1) * scene_.coupling.k) * scene_.time.dt_s;
-      out_->record(series, t,
+      const double t = time_at(window_ + 1);
+      out_->record(series_, t,
                    {f_fluid.x(), f_fluid.y(), f_struct.x(), f_struct.y(), fr.force_x, fr.force_y,
                     work_, latency, fluid_s, structure_s, state_.energy_j, double(iterations), residual});
       if ((window_ + 1) % every_windows == 0) out_->flush();

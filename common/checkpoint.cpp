@@ -50,14 +50,16 @@ void write_atomically(const fs::path& path, const std::string& bytes) {
   fsync_path(path.parent_path(), O_RDONLY | O_DIRECTORY);
 }
 
-void save(const fs::path& results_dir, const std::string& role, std::uint64_t window,
-          const protocol::Writer& state) {
+fs::path save(const fs::path& results_dir, const std::string& role, std::uint64_t window,
+              const protocol::Writer& state) {
   fs::create_directories(folder(results_dir));
   protocol::Writer w;
   w.str(role);
   std::string bytes = protocol::encode_frame(protocol::MessageType::Checkpoint, window, w.bytes() + state.bytes());
   std::memcpy(bytes.data() + 4, &kFormat, sizeof kFormat);  // little-endian hosts only, as the protocol
-  write_atomically(file(results_dir, role, window), bytes);
+  const fs::path path = file(results_dir, role, window);
+  write_atomically(path, bytes);
+  return path;
 }
 
 std::string load(const fs::path& results_dir, const std::string& role, std::uint64_t window) {

@@ -24,8 +24,8 @@ std::filesystem::path file(const std::filesystem::path& results_dir, const std::
 /// Writes `bytes` to `path` atomically (tmp + fsync + rename + folder fsync).
 void write_atomically(const std::filesystem::path& path, const std::string& bytes);
 
-/// Writes the state payload of `role` at `window` (creates the folder).
-void save(const std::filesystem::path& results_dir, const std::string& role, std::uint64_t window,
+/// Writes the state payload of `role` at `window` (creates the folder); returns the file written.
+std::filesystem::path save(const std::filesystem::path& results_dir, const std::string& role, std::uint64_t window,
           const protocol::Writer& state);
 
 /// Reads and checks the file of `role` at `window`; returns its state payload (after the role).

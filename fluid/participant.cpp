@@ -101,9 +101,8 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
         out.file().flush();  // everything up to this window is on disk before the state is
         protocol::Writer state;
         solver.save_state(state);
-        checkpoint::save(out_dir, "fluid", w, state);
         link.send(protocol::encode_reason(protocol::MessageType::CheckpointDone, w,
-                                          checkpoint::file(out_dir, "fluid", w).string()));
+                                          checkpoint::save(out_dir, "fluid", w, state).string()));
         f = receive();
       }
       if (f.header.type == protocol::MessageType::Stop) {

@@ -110,9 +110,8 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
         protocol::Writer state;
         state.str(solver->name());
         state.f64s(solver->save_state());
-        checkpoint::save(out_dir, "structure", w, state);
         link.send(protocol::encode_reason(protocol::MessageType::CheckpointDone, w,
-                                          checkpoint::file(out_dir, "structure", w).string()));
+                                          checkpoint::save(out_dir, "structure", w, state).string()));
         f = receive();
       }
       if (f.header.type == protocol::MessageType::Stop) {

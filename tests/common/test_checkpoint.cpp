@@ -1,5 +1,5 @@
 // Checkpoint files (common/checkpoint.hpp): round trip, the checks on load, and `latest`.
-#include "tests/error_of.hpp"
+#include "tests/test_support.hpp"
 #include "common/checkpoint.hpp"
 #include "common/error.hpp"
 
@@ -11,15 +11,7 @@ namespace fs = std::filesystem;
 namespace checkpoint = fsi::checkpoint;
 
 using fsi::test::error_of;
-
-namespace {
-fs::path fresh_dir(const char* name) {
-  const fs::path d = fs::temp_directory_path() / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-}  // namespace
+using fsi::test::fresh_dir;
 
 TEST(Checkpoint, RoundTripAndCommitKeepsOnlyTheLatest) {
   const fs::path d = fresh_dir("fsi-test-checkpoint");

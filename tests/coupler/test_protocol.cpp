@@ -1,5 +1,5 @@
 // Wire protocol (common/protocol.hpp): round trips and every kind of malformed message.
-#include "tests/error_of.hpp"
+#include "tests/test_support.hpp"
 #include "common/error.hpp"
 #include "common/protocol.hpp"
 

@@ -2,7 +2,7 @@
 // a key the run does not know refused at its handshake, a non-loopback endpoint without keys
 // refused before any socket opens. No test sends traffic off the machine.
 #include "common/transport.hpp"
-#include "tests/error_of.hpp"
+#include "tests/test_support.hpp"
 
 #include <filesystem>
 #include <gtest/gtest.h>
@@ -14,10 +14,9 @@ using fsi::test::error_of;
 
 namespace {
 std::string fresh_keys(const char* name) {
-  const fs::path d = fs::temp_directory_path() / name;
-  fs::remove_all(d);
-  transport::write_curve_keys(d.string());
-  return d.string();
+  const std::string d = fsi::test::fresh_dir(name).string();
+  transport::write_curve_keys(d);
+  return d;
 }
 }  // namespace
 
@@ -38,9 +37,7 @@ TEST(Transport, PeerWithAnUnknownKeyIsRefused) {
   const std::string keys = fresh_keys("fsi-test-keys-run");
   const std::string other = fresh_keys("fsi-test-keys-other");
   // A folder with this run's coupler.pub but another run's fluid key pair.
-  const fs::path mixed = fs::temp_directory_path() / "fsi-test-keys-mixed";
-  fs::remove_all(mixed);
-  fs::create_directories(mixed);
+  const fs::path mixed = fsi::test::fresh_dir("fsi-test-keys-mixed");
   fs::copy_file(fs::path(keys) / "coupler.pub", mixed / "coupler.pub");
   fs::copy_file(fs::path(other) / "fluid.key", mixed / "fluid.key");
   transport::Hub hub("tcp://127.0.0.1:*", keys);

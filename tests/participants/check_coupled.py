@@ -273,43 +273,41 @@ def pids_of(marker):
     return pids
 
 
+def start_and_find(r, name, text, victim, what, failures):
+    """Starts the case `text` (folder `name`), waits until it is well into its run and returns
+    (coupler, results folder, pid of the running `victim` or None, which fails `what`)."""
+    import time
+    case = r.work / name
+    case.mkdir(parents=True, exist_ok=True)
+    (case / "case.toml").write_text(text)
+    out = r.work / f"out-{name}"
+    shutil.rmtree(out, ignore_errors=True)
+    p = subprocess.Popen([str(r.bin / "fsi-coupler"), "launch", str(case / "case.toml"), "--out", str(out)],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 60
+    while time.time() < deadline and not (out / "coupling.h5").exists():
+        time.sleep(0.1)
+    time.sleep(1.0)  # well into the run
+    targets = [pid for pid, cmd in pids_of(str(out))
+               if Path(cmd[0]).name == victim or (len(cmd) > 1 and Path(cmd[1]).name == victim)]
+    expect(len(targets) == 1, f"{what}: found the running {victim} ({targets})", failures)
+    if not targets:
+        p.kill()
+        return p, out, None
+    return p, out, targets[0]
+
+
 def check_kill(r, failures):
     import signal
     import time
     for victim in ("fsi-structure", "fsi-fluid"):
-        name = f"kill-{victim}"
-        case = r.work / name
-        case.mkdir(parents=True, exist_ok=True)
-        (case / "case.toml").write_text(WALL.format(end=60.0, alpha1=0.0, command=""))
-        out = r.work / f"out-{name}"
-        shutil.rmtree(out, ignore_errors=True)
-        coupler = subprocess.Popen([str(r.bin / "fsi-coupler"), "launch", str(case / "case.toml"),
-                                    "--out", str(out)], stdout=subprocess.PIPE,
-                                   stderr=subprocess.STDOUT, text=True)
-        deadline = time.time() + 60
-        while time.time() < deadline and not (out / "coupling.h5").exists():
-            time.sleep(0.1)
-        time.sleep(1.0)  # well into the run
-        targets = [pid for pid, cmd in pids_of(str(out))
-                   if Path(cmd[0]).name == victim or (len(cmd) > 1 and Path(cmd[1]).name == victim)]
-        expect(len(targets) == 1, f"kill: found the running {victim} ({targets})", failures)
-        if not targets:
-            coupler.kill()
+        coupler, out, pid = start_and_find(r, f"kill-{victim}", WALL.format(end=60.0, alpha1=0.0, command=""),
+                                           victim, "kill", failures)
+        if pid is None:
             continue
-        os.kill(targets[0], signal.SIGKILL)
-        t_kill = time.time()
-        try:
-            coupler.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            coupler.kill()
-        stopped = time.time() - t_kill
-        time.sleep(0.2)
-        left = [pid for pid, _ in pids_of(str(out))]
-        expect(coupler.returncode not in (0, None) and stopped < 5.0 and not left,
-               f"kill {victim}: coupler exit {coupler.returncode} after {stopped:.2f} s (< 5 s), "
-               f"processes left {left}", failures)
-        s = json.loads((out / "summary.json").read_text())
-        expect(s["status"] == "failed" and victim in s.get("error", "") and
+        os.kill(pid, signal.SIGKILL)
+        s = wait_for_exit(coupler, out, time.time(), failures, f"kill {victim}", 5.0)
+        expect(s.get("status") == "failed" and victim in s.get("error", "") and
                "killed by signal 9" in s.get("error", ""),
                f"kill {victim}: summary.json says {s.get('error', '')[:110]!r}", failures)
         readable(out, f"kill {victim}", failures)
@@ -370,23 +368,10 @@ def check_hang(r, failures):
     import signal
     import time
     text = WALL.format(end=60.0, alpha1=0.0, command="").replace("[coupling]\nk = 1", "[coupling]\nk = 1\ntimeout = 2.0")
-    case = r.work / "hang"
-    case.mkdir(parents=True, exist_ok=True)
-    (case / "case.toml").write_text(text)
-    out = r.work / "out-hang"
-    shutil.rmtree(out, ignore_errors=True)
-    p = subprocess.Popen([str(r.bin / "fsi-coupler"), "launch", str(case / "case.toml"), "--out", str(out)],
-                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.time() + 60
-    while time.time() < deadline and not (out / "coupling.h5").exists():
-        time.sleep(0.1)
-    time.sleep(1.0)
-    victims = [pid for pid, cmd in pids_of(str(out)) if Path(cmd[0]).name == "fsi-structure"]
-    expect(len(victims) == 1, f"hang: found the running fsi-structure ({victims})", failures)
-    if not victims:
-        p.kill()
+    p, out, pid = start_and_find(r, "hang", text, "fsi-structure", "hang", failures)
+    if pid is None:
         return
-    os.kill(victims[0], signal.SIGSTOP)
+    os.kill(pid, signal.SIGSTOP)
     s = wait_for_exit(p, out, time.time(), failures, "hang fsi-structure", 2.0 + 5.0)
     err = s.get("error", "")
     expect(s.get("status") == "failed" and "fsi-structure did not answer for 2 s" in err,

@@ -1,6 +1,6 @@
 // Frame model: node/DOF bookkeeping of joints and supports, joint errors, the nodal <-> reduced
 // maps, and the resultants of the prescribed loads (exact, round-off tolerances).
-#include "tests/error_of.hpp"
+#include "tests/test_support.hpp"
 #include "structure/frame_model.hpp"
 
 #include "beams.hpp"

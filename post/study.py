@@ -1,7 +1,11 @@
 """./fsi study CASE --vary KEY=V1,V2,... [--vary ...] [--set KEY=VALUE]...
+               [--one-at-a-time] [--add KEY=VALUE [KEY=VALUE...]]...
                [--reference RUN_DIR|finest] [--jobs N] [--out DIR]
 
-What accuracy costs in time: runs every combination of the --vary values (the grid), records
+What accuracy costs in time: runs every combination of the --vary values (the grid), or with
+--one-at-a-time a base (the first value of every --vary) and each other value of one key with
+the rest at the base, plus each --add variant (the base with those overrides, e.g. `--add
+structure.solver=modal structure.modes=5`, for settings that go together); records
 each run's wall time, steps, particles and peak memory, and measures its accuracy against a
 reference run:
   - every pressure probe (fluid.h5 /probes/<name>/pressure): relative L2 error of the history
@@ -64,8 +68,32 @@ def variants(grid):
         yield dict(zip(keys, combo))
 
 
-def run_name(variant):
-    return ",".join(f"{k}={v}" for k, v in variant.items()).replace("/", "_")
+def one_at_a_time(grid, adds):
+    """The base (first value of every key), each other value of one key with the rest at the
+    base, then each `adds` entry (a list of KEY=VALUE) applied to the base. Duplicates dropped."""
+    base = {k: vals[0] for k, vals in grid}
+    out = [dict(base)]
+    for k, vals in grid:
+        out += [base | {k: v} for v in vals[1:]]
+    for add in adds:
+        extra = {}
+        for kv in add:
+            if "=" not in kv:
+                sys.exit(f"study: --add {kv!r}: expected KEY=VALUE (e.g. --add structure.solver=modal structure.modes=5)")
+            k, v = kv.split("=", 1)
+            extra[k] = v
+        out.append(base | extra)
+    unique = []
+    for v in out:
+        if v not in unique:
+            unique.append(v)
+    return unique
+
+
+def run_name(variant, base=None):
+    """Folder name of a variant: its KEY=VALUE list, or with a base only what differs ("base")."""
+    items = [(k, v) for k, v in variant.items() if base is None or base.get(k) != v]
+    return (",".join(f"{k}={v}" for k, v in items) or "base").replace("/", "_")
 
 
 def as_number(v):
@@ -77,13 +105,19 @@ def as_number(v):
 
 # ---- running ---------------------------------------------------------------------------------
 
+def settings(overrides):
+    """The effective KEY -> VALUE of a list of overrides (a later one wins, as in the launcher):
+    `--set fluid.l0=0.005` and a varied fluid.l0 = 0.005 are the same run."""
+    return dict(kv.split("=", 1) for kv in overrides)
+
+
 def completed(out, overrides):
     try:
         with open(os.path.join(out, "summary.json")) as f:
             if json.load(f).get("status") != "completed":
                 return False
         with open(os.path.join(out, "study-run.json")) as f:
-            return json.load(f)["overrides"] == overrides
+            return settings(json.load(f)["overrides"]) == settings(overrides)
     except (OSError, ValueError, KeyError):
         return False
 
@@ -234,7 +268,11 @@ def main():
     ap.add_argument("case")
     ap.add_argument("--vary", action="append", default=[], metavar="KEY=V1,V2,...")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
-    ap.add_argument("--reference", default="finest", help="RUN_DIR or 'finest'")
+    ap.add_argument("--one-at-a-time", action="store_true",
+                    help="vary one key at a time about the base (the first value of every --vary)")
+    ap.add_argument("--add", action="append", nargs="+", default=[], metavar="KEY=VALUE",
+                    help="with --one-at-a-time: one more variant, the base with these overrides")
+    ap.add_argument("--reference", default="finest", help="RUN_DIR, 'finest' or (one at a time) 'base'")
     ap.add_argument("--jobs", type=int, default=1, help="variants run at once (each fluid then gets one thread)")
     ap.add_argument("--out", default=None)
     a = ap.parse_args()
@@ -244,26 +282,40 @@ def main():
     if a.jobs < 1:
         sys.exit("study: --jobs must be >= 1")
     grid = parse_vary(a.vary)
+    if a.add and not a.one_at_a_time:
+        sys.exit("study: --add needs --one-at-a-time (a grid varies every key together)")
     name = os.path.basename(os.path.normpath(case)).removesuffix(".toml")
     out = os.path.abspath(a.out or os.path.join(ROOT, "results", f"study-{name}"))
     os.makedirs(os.path.join(out, "runs"), exist_ok=True)
 
-    vs = list(variants(grid))
+    base = {k: vals[0] for k, vals in grid} if a.one_at_a_time else None
+    vs = one_at_a_time(grid, a.add) if a.one_at_a_time else list(variants(grid))
+    name_of = lambda v: run_name(v, base)  # noqa: E731
     extra = ["fluid.threads=1"] if a.jobs > 1 else []
-    jobs = [(v, os.path.join(out, "runs", run_name(v)), a.set + extra + [f"{k}={x}" for k, x in v.items()]) for v in vs]
+    jobs = [(v, os.path.join(out, "runs", name_of(v)), a.set + extra + [f"{k}={x}" for k, x in v.items()]) for v in vs]
     with ThreadPoolExecutor(max_workers=a.jobs) as pool:
         records = list(pool.map(lambda j: run_variant(case, j[1], j[2]), jobs))
     for (v, d, _), rec in zip(jobs, records):
-        print(f"study: {run_name(v)}: " + (rec["failed"] if "failed" in rec else
+        print(f"study: {name_of(v)}: " + (rec["failed"] if "failed" in rec else
               f"{rec['wall_time_s']:.2f} s wall{' (kept from before)' if rec.get('reused') else ''}"), flush=True)
 
-    if a.reference == "finest":
-        numeric = [[as_number(x) for x in vals] for _, vals in grid]
-        if any(n is None for col in numeric for n in col):
-            sys.exit("study: 'finest' needs numeric --vary values; give --reference RUN_DIR")
-        finest = {k: min(vals, key=float) for k, vals in grid}
-        ref_dir = os.path.join(out, "runs", run_name(finest))
-        ref_label = run_name(finest)
+    if a.reference == "base":
+        if base is None:
+            sys.exit("study: --reference base needs --one-at-a-time")
+        ref_dir, ref_label = os.path.join(out, "runs", "base"), "base"
+    elif a.reference == "finest":
+        numeric = {k: [as_number(x) for x in vals] for k, vals in grid}
+        if a.one_at_a_time:  # the smallest value of every numeric key, the base of the others
+            finest = {k: (min(vals, key=float) if None not in numeric[k] else vals[0]) for k, vals in grid}
+            if finest not in vs:
+                sys.exit(f"study: the finest combination {run_name(finest)} is not a variant of this "
+                         "one-at-a-time study; give --reference RUN_DIR or make the base finest in all but one key")
+        else:
+            if any(n is None for col in numeric.values() for n in col):
+                sys.exit("study: 'finest' needs numeric --vary values; give --reference RUN_DIR")
+            finest = {k: min(vals, key=float) for k, vals in grid}
+        ref_dir = os.path.join(out, "runs", name_of(finest))
+        ref_label = name_of(finest)
     else:
         ref_dir, ref_label = os.path.abspath(a.reference), a.reference
     if not os.path.exists(os.path.join(ref_dir, "summary.json")):
@@ -272,9 +324,10 @@ def main():
     if not ref:
         sys.exit(f"study: reference {ref_dir} has no pressure or displacement probes to compare")
 
+    base_probes = probes(os.path.join(out, "runs", "base")) if base is not None and ref_label != "base" else None
     rows = []
     for (v, d, _), rec in zip(jobs, records):
-        row = {"variant": run_name(v), **v}
+        row = {"variant": name_of(v), **v}
         if "failed" in rec:
             row["status"] = rec["failed"]
         else:
@@ -282,6 +335,8 @@ def main():
                     "particles": rec.get("particles"), "peak_rss_mb": round(rec["peak_rss_mb"], 1),
                     "wall_per_simulated_s": rec["wall_time_s"] / rec["simulated_time_s"]}
             row |= errors(probes(d), ref)
+            if base_probes:  # the varied setting's own effect, at the base's other settings
+                row |= {f"{k}@base": x for k, x in errors(probes(d), base_probes).items()}
         rows.append(row)
 
     varied = {k for k, _ in grid}
@@ -300,9 +355,13 @@ def main():
           "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     md += ["| " + " | ".join(fmt(r.get(k)) for k in head) + " |" for r in rows]
     l0 = next((k for k, _ in grid if k == "fluid.l0"), None)
-    if l0 and len(grid) == 1 and len(grid[0][1]) >= 3:
+    # the runs that differ in l0 alone: the whole grid when l0 is its only key, else (one at a
+    # time) the base and the l0 variants
+    l0_rows = [r for (v, _, _), r in zip(jobs, rows) if l0 and (len(grid) == 1 or (base is not None and set(v) == set(base)
+                                                                                   and all(v[k] == base[k] for k in base if k != l0)))]
+    if len({r[l0] for r in l0_rows}) >= 3:
         md.append("\n## Observed order of convergence in l0 (three finest resolutions)\n")
-        done = [r for r in rows if r["status"] == "completed"]
+        done = [r for r in l0_rows if r["status"] == "completed"]
         done.sort(key=lambda r: float(r[l0]))
         for pname, (kind, t, vals) in ref.items():
             if kind != "pressure" or len(done) < 3:

@@ -8,6 +8,11 @@ convergence-order formula against closed-form values.
   study.csv, study.md and pareto.png are written; the reference's own errors are exactly 0; the
   other variant's S2 amplitude error equals the one computed here independently from the two
   structure.h5 files (to 1e-12); a second invocation keeps both runs (resumes, runs nothing).
+- one at a time: --vary time.dt=1e-4,2e-4 --add structure.solver=modal structure.modes=5,
+  reference "finest" (= the base): three runs named base, time.dt=2e-4 and
+  structure.solver=modal,structure.modes=5; the modal run's S2 amplitude error against the base
+  equals the one computed here from its structure.h5 (to 1e-12); --add without
+  --one-at-a-time is refused with a message naming the option.
 - observed_order(): f = 1 + 0.5 h^2 on h = 1, 2, 4 gives p = 2 and GCI = 1.25 * 1 / 3 (Roache
   1998, constant ratio); on h = 1, 1.5, 3 (non-constant ratio) p = 2 to 1e-9.
 """
@@ -76,6 +81,33 @@ def main():
     check(r.returncode == 0 and r.stdout.count("kept from before") == 2 and
           os.path.getmtime(out / "runs" / "time.dt=2e-4" / "summary.json") == stamp,
           "a second invocation keeps both runs", failures)
+
+    oat = a.work / "study-oat"
+    cmd = ["/usr/bin/python3", str(ROOT / "post" / "study.py"), str(ROOT / "cases" / "roof-beam-step"),
+           "--vary", "time.dt=1e-4,2e-4", "--one-at-a-time", "--add", "structure.solver=modal", "structure.modes=5",
+           "--set", "time.end=0.2", "--out", str(oat)]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    check(r.returncode == 0, f"one-at-a-time study exits 0 ({r.stdout.strip()[-300:]} {r.stderr[-300:]})", failures)
+    rows = {row["variant"]: row for row in csv.DictReader(open(oat / "study.csv"))}
+    names = {"base", "time.dt=2e-4", "structure.solver=modal,structure.modes=5"}
+    check(set(rows) == names, f"variants {sorted(rows)} ({sorted(names)})", failures)
+
+    def s2_of(run):
+        with h5py.File(oat / "runs" / run / "structure.h5") as f:
+            return f["/probes/S2/time"][()], f["/probes/S2/displacement"][()]
+    if set(rows) == names:
+        tr, dr = s2_of("base")
+        t, d = s2_of("structure.solver=modal,structure.modes=5")
+        m = (tr >= max(t[0], tr[0])) & (tr <= min(t[-1], tr[-1]))
+        expect = (np.abs(np.interp(tr[m], t, d)).max() - np.abs(dr[m]).max()) / np.abs(dr[m]).max()
+        got = float(rows["structure.solver=modal,structure.modes=5"]["S2.amplitude"])
+        check(abs(got - expect) <= 1e-12 * max(1.0, abs(expect)) and expect != 0.0,
+              f"modal 5 modes S2 amplitude error {got:.6e} = independent {expect:.6e}", failures)
+    r = subprocess.run(["/usr/bin/python3", str(ROOT / "post" / "study.py"), str(ROOT / "cases" / "roof-beam-step"),
+                        "--vary", "time.dt=1e-4,2e-4", "--add", "structure.solver=modal", "--out", str(oat / "x")],
+                       capture_output=True, text=True)
+    check(r.returncode != 0 and "--add needs --one-at-a-time" in r.stderr, f"--add alone refused ({r.stderr.strip()})",
+          failures)
     return 1 if failures else 0
 
 

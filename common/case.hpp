@@ -19,7 +19,7 @@ struct TimeParams {
   double end_s = 1.0;              ///< time.end [s]
   double dt_s = 1e-4;              ///< time.dt [s] (fluid step; structure step in structure-only scenes)
   double output_interval_s = 0.01; ///< time.output_interval [s] for snapshots and flushes
-  double checkpoint_interval_s = 0.0; ///< time.checkpoint_interval [s] (coupled runs; 0 = none)
+  double checkpoint_interval_s = 0.0; ///< time.checkpoint_interval [s] (coupled and fluid runs; 0 = none)
   /// Integer counts derived from the above (time is always n * dt).
   long steps() const;
   long output_every() const;       ///< steps between outputs (>= 1)

@@ -153,8 +153,9 @@ int launch(const LaunchOptions& given) {
   const LaunchOptions o = resume ? read_launch_record(given.resume_dir) : given;
   const Case scene = read_case(o.case_path, o.overrides);
   if (resume) {
-    FSI_CHECK(scene.coupled(), "--resume " << o.out_dir << ": checkpoints are kept by coupled runs "
-                                              "only, and " << scene.file << " is not one");
+    FSI_CHECK(scene.coupled() || scene.has_fluid(),
+              "--resume " << o.out_dir << ": checkpoints are kept by coupled and fluid runs only, and "
+                          << scene.file << " is a structure alone (it runs in seconds: start it again)");
     std::string diff;
     try {
       diff = first_difference(toml::parse(read_text(fs::path(o.out_dir) / "case.resolved.toml")),
@@ -199,6 +200,7 @@ int launch(const LaunchOptions& given) {
   std::vector<std::string> args{processes.front(), "run", "--case", o.case_path, "--out",
                                 o.out_dir};
   for (const auto& s : o.overrides) args.insert(args.end(), {"--set", s});
+  if (resume) args.push_back("--resume");
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

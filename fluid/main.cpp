@@ -1,7 +1,8 @@
 // fsi-fluid: the MPS fluid.
-//   fsi-fluid run --case CASE --out DIR [--set KEY=VALUE]...      rigid-wall scenes (./fsi run)
+//   fsi-fluid run --case CASE --out DIR [--set KEY=VALUE]... [--resume]   rigid-wall scenes (./fsi run)
 //   fsi-fluid couple --case CASE --out DIR --connect ENDPOINT      started by fsi-coupler
 #include "common/case_reader.hpp"
+#include "common/checkpoint.hpp"
 #include "common/error.hpp"
 #include "common/summary.hpp"
 #include "fluid/fluid_output.hpp"
@@ -29,8 +30,11 @@ void fill_timers(fsi::RunSummary& s, const fsi::fluid::MpsSolver& solver, double
                      {"viscosity", t.viscosity},             {"motion", t.motion}};
 }
 
+/// A rigid-wall scene alone. With time.checkpoint_interval > 0 the solver's state is saved every
+/// interval (common/checkpoint.hpp, role "fluid", numbered by the step), after fluid.h5 is flushed;
+/// `resume` continues from the latest one, dropping the samples written after it.
 int run_scene(const std::string& case_path, const std::string& out_dir,
-              const std::vector<std::string>& overrides) {
+              const std::vector<std::string>& overrides, bool resume) {
   const auto wall0 = Clock::now();
   const fsi::Case scene = fsi::read_case(case_path, overrides);
   fsi::RunSummary summary;
@@ -48,6 +52,22 @@ int run_scene(const std::string& case_path, const std::string& out_dir,
     fsi::fluid::SolverOptions opt;
     opt.record_probes = false;
     solver = std::make_unique<fsi::fluid::MpsSolver>(scene, opt);
+    long start = 0;
+    if (resume) {
+      const auto latest = fsi::checkpoint::latest(out_dir);
+      FSI_CHECK(latest, "--resume " << out_dir << ": the run has no complete checkpoint ("
+                                    << fsi::checkpoint::folder(out_dir).string() << "/latest is missing); "
+                                    << "set time.checkpoint_interval and start it again");
+      const std::string saved = fsi::checkpoint::load(out_dir, "fluid", *latest);
+      fsi::protocol::Reader r(saved, "fluid checkpoint");
+      solver->restore_state(r);
+      r.finish();
+      FSI_CHECK(solver->step_index() == static_cast<long>(*latest),
+                "fluid checkpoint " << *latest << " holds step " << solver->step_index());
+      start = solver->step_index();
+      summary.figures["resumed_at_step"] = double(start);
+      spdlog::info("resumed at step {} (t = {} s)", start, solver->time());
+    }
     const auto& gen = solver->generation();
     summary.counts = {{"particles", double(solver->particles().size())},
                       {"fluid", double(gen.fluid)},
@@ -57,15 +77,18 @@ int run_scene(const std::string& case_path, const std::string& out_dir,
                  solver->particles().size(), gen.fluid, gen.wall, gen.dummy, gen.dummy_layers,
                  solver->l0(), solver->dt());
     fsi::fluid::FluidOutput out((std::filesystem::path(out_dir) / "fluid.h5").string(), scene,
-                                *solver);
-    out.sample_probes();
-    out.snapshot();
+                                *solver, resume);
+    if (!resume) {
+      out.sample_probes();
+      out.snapshot();
+    }
     const long steps = scene.time.steps(), every = scene.time.output_every();
+    const long checkpoint_every = scene.time.checkpoint_every();
     long ppe_iterations = 0;
     const bool tty = isatty(STDERR_FILENO);
     auto last = Clock::now() - std::chrono::seconds(10);
     const auto run0 = Clock::now();
-    for (long n = 1; n <= steps; ++n) {
+    for (long n = start + 1; n <= steps; ++n) {
       try {
         solver->step();
       } catch (const fsi::Error&) {
@@ -80,22 +103,31 @@ int run_scene(const std::string& case_path, const std::string& out_dir,
         summary.steps = n;
         summary.simulated_time_s = solver->time();
       }
+      if (checkpoint_every > 0 && n % checkpoint_every == 0 && n < steps) {
+        out.file().flush();  // everything up to this step is on disk before the state is
+        fsi::protocol::Writer state;
+        solver->save_state(state);
+        fsi::checkpoint::save(out_dir, "fluid", static_cast<std::uint64_t>(n), state);
+        fsi::checkpoint::commit(out_dir, static_cast<std::uint64_t>(n));
+      }
       output_s += since(t0);
       if (since(last) >= (tty ? 0.5 : 10.0) || n == steps) {
         last = Clock::now();
-        const double frac = double(n) / double(steps), el = since(run0);
+        const double frac = double(n - start) / double(steps - start), el = since(run0);
         char line[160];
         std::snprintf(line, sizeof line,
                       "[fluid] t = %.4f s of %.4f s (%5.1f%%), %.0f steps/s, ETA %.0f s", solver->time(),
-                      scene.time.end_s, 100 * frac, n / std::max(el, 1e-9), el * (1 - frac) / frac);
+                      scene.time.end_s, 100.0 * double(n) / double(steps), (n - start) / std::max(el, 1e-9),
+                      el * (1 - frac) / frac);
         std::cerr << (tty ? "\r" : "") << line << (tty ? "" : "\n") << std::flush;
       }
     }
     if (tty) std::cerr << "\n";
     fill_timers(summary, *solver, output_s);
-    summary.figures["ppe_iterations_mean"] = double(ppe_iterations) / double(steps);
+    const double run_steps = double(std::max(1L, steps - start));  // this run's own steps
+    summary.figures["ppe_iterations_mean"] = double(ppe_iterations) / run_steps;
     summary.figures["us_per_particle_step"] =
-        1e6 * solver->timers().total() / (double(steps) * solver->particles().size());
+        1e6 * solver->timers().total() / (run_steps * solver->particles().size());
     summary.steps = steps;
     summary.simulated_time_s = solver->time();
     summary.complete(summary_path, since(wall0));
@@ -120,6 +152,8 @@ int main(int argc, char** argv) {
   run->add_option("--case", case_path, "case folder or case.toml")->required();
   run->add_option("--out", out_dir, "results folder (must exist)")->required();
   run->add_option("--set", overrides, "override a case key: KEY=VALUE");
+  bool resume = false;
+  run->add_flag("--resume", resume, "continue from the latest checkpoint in --out (time.checkpoint_interval)");
   auto* couple = app.add_subcommand("couple", "run as the fluid participant of a coupled run");
   couple->add_option("--case", case_path, "case folder or case.toml")->required();
   couple->add_option("--out", out_dir, "results folder (must exist)")->required();
@@ -134,7 +168,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*couple) return fsi::fluid::run_participant(case_path, out_dir, endpoint, overrides, keys);
-    return run_scene(case_path, out_dir, overrides);
+    return run_scene(case_path, out_dir, overrides, resume);
   } catch (const std::exception& e) {
     std::cerr << "\n[fluid] error: " << e.what() << std::endl;
     return 1;

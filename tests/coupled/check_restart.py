@@ -14,6 +14,9 @@ to 0.1 s (500 windows of k = 1) with a checkpoint every 0.02 s (100 windows):
   3. asserts that every dataset of fluid.h5, structure.h5 and coupling.h5 of the resumed run
      equals the uninterrupted run's to the last bit (same thread count: OMP_NUM_THREADS=1), the
      wall-clock fields of coupling.h5 (latency, compute times) excepted.
+  4. the same for a fluid-alone run (`cases/rigid-tank-roll` at l0 = 0.01 m, 0.1 s, a checkpoint
+     every 0.02 s: fsi-fluid alone, the launcher having become it): kill -9, --resume, fluid.h5
+     bitwise equal to the uninterrupted run's (rolling walls, probes, energies, wall work).
 Acceptance of issue 7: "A resumed run matches the uninterrupted run: probe histories identical
 to the last bit at the same thread count (a test asserts it after a kill -9 of each process in
 turn)."
@@ -45,9 +48,9 @@ def datasets(path):
     return out
 
 
-def differences(a, b):
+def differences(a, b, names=("fluid.h5", "structure.h5", "coupling.h5")):
     bad = []
-    for name in ("fluid.h5", "structure.h5", "coupling.h5"):
+    for name in names:
         da, db = datasets(a / name), datasets(b / name)
         for key, x in da.items():
             if key.rsplit("/", 1)[-1] in WALL_CLOCK:
@@ -74,10 +77,10 @@ def child_pid(parent, name):
     return None
 
 
-def kill_and_resume(bin_dir, case, out, victim):
+def kill_and_resume(bin_dir, case, out, victim, sets=SETS, files=("fluid.h5", "structure.h5", "coupling.h5")):
     shutil.rmtree(out, ignore_errors=True)
     cmd = [str(bin_dir / "fsi-coupler"), "launch", str(case), "--out", str(out)]
-    for s in SETS:
+    for s in sets:
         cmd += ["--set", s]
     p = subprocess.Popen(cmd, env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 300
@@ -86,7 +89,8 @@ def kill_and_resume(bin_dir, case, out, victim):
             sys.exit(f"FAIL  {victim}: the run ended (exit {p.returncode}) before its first checkpoint")
         time.sleep(0.02)
     time.sleep(0.4)  # into the next output interval: samples past the checkpoint reach the files
-    pid = p.pid if victim == "fsi-coupler" else child_pid(p.pid, victim)
+    alone = files == ("fluid.h5",)  # the launcher exec'd fsi-fluid: the same process
+    pid = p.pid if victim == "fsi-coupler" or alone else child_pid(p.pid, victim)
     if pid is None:
         sys.exit(f"FAIL  {victim}: process not found")
     os.kill(pid, signal.SIGKILL)
@@ -95,7 +99,7 @@ def kill_and_resume(bin_dir, case, out, victim):
         time.sleep(6)
     elif rc == 0:
         sys.exit(f"FAIL  {victim} killed: the launcher exited 0")
-    for name in ("fluid.h5", "structure.h5", "coupling.h5"):
+    for name in files:
         datasets(out / name)  # raises if a file does not open or read
     r = subprocess.run([str(bin_dir / "fsi-coupler"), "launch", "--resume", str(out)], env=ENV,
                        capture_output=True, text=True, timeout=600)
@@ -127,6 +131,19 @@ def main():
         print(f"{'FAIL' if bad else 'ok  '}  {victim} killed (launcher exit {rc}), "
               f"{resumed[0].strip() if resumed else 'no resume line'}; "
               f"{'identical to the uninterrupted run' if not bad else 'differs: ' + '; '.join(bad[:5])}")
+
+    # a fluid-alone run: fsi-fluid keeps its own checkpoints
+    roll = a.cases / "rigid-tank-roll" / "case.toml"
+    sets = ["fluid.l0=0.01", "fluid.threads=1"] + SETS
+    full = a.work / "fluid-uninterrupted"
+    launch(a.bin, roll, full, sets)
+    out = a.work / "fluid-killed"
+    rc, at, log = kill_and_resume(a.bin, roll, out, "fsi-fluid", sets, ("fluid.h5",))
+    bad = differences(full, out, ("fluid.h5",))
+    resumed = "resumed at step" in log or "resumed_at_step" in (out / "summary.json").read_text()
+    failed += bool(bad) or not resumed or rc == 0
+    print(f"{'FAIL' if bad or not resumed or rc == 0 else 'ok  '}  fsi-fluid alone killed (exit {rc}), resumed from "
+          f"step {at}: {'identical to the uninterrupted run' if not bad else 'differs: ' + '; '.join(bad[:5])}")
     return 1 if failed else 0
 
 

@@ -10,7 +10,9 @@ each run's wall time, steps, particles and peak memory, and measures its accurac
 reference run:
   - every pressure probe (fluid.h5 /probes/<name>/pressure): relative L2 error of the history
     (interpolated onto the reference's times over the common span), relative error of the peak,
-    and the timing error of the peak (impact timing) [s];
+    and the timing error of the peak (impact timing) [s]; in a scene with prescribed motion also
+    the relative error of the mean of the per-period maxima (impacts) and their mean timing
+    difference (impact_time_s) [s];
   - every displacement probe (structure.h5 /probes/<name>/displacement): relative error of the
     amplitude (max |d|) and of the dominant frequency (largest amplitude-spectrum peak above
     0 Hz, parabolic interpolation between bins).
@@ -22,7 +24,8 @@ the same overrides are kept and not run again (a study resumes).
 Writes OUT/study.csv, OUT/study.md (table; with three or more l0 values also the observed order
 of convergence and the grid-convergence index of each pressure probe's peak, Roache's GCI with
 safety factor 1.25) and OUT/pareto.png (error against wall time, log-log, the Pareto front
-highlighted). Default OUT: results/study-<case>.
+highlighted; pareto-<probe>.<figure>.png the same for each impact, peak, amplitude and
+frequency figure). Default OUT: results/study-<case>.
 """
 
 import argparse
@@ -33,6 +36,7 @@ import math
 import os
 import subprocess
 import sys
+import tomllib
 from concurrent.futures import ThreadPoolExecutor
 
 import h5py
@@ -179,8 +183,36 @@ def dominant_frequency(t, d):
     return k / (len(d) * dt)
 
 
-def errors(run, ref):
-    """Accuracy figures of `run` against `ref` (both from probes()); keys probe.metric."""
+def motion_period(run_dir):
+    """The period of the scene's prescribed motion [s] (case.resolved.toml [motion] omega), or None."""
+    try:
+        with open(os.path.join(run_dir, "case.resolved.toml"), "rb") as f:
+            m = tomllib.load(f).get("motion", {})
+    except (OSError, tomllib.TOMLDecodeError):
+        return None
+    omega = float(m.get("omega", 0.0))
+    return 2.0 * math.pi / omega if m.get("kind", "none") != "none" and omega > 0 else None
+
+
+def period_peaks(t, v, period, lo, hi):
+    """(times, values) of the largest value in each whole motion period [k T, (k+1) T] inside [lo, hi]."""
+    out_t, out_v = [], []
+    k = math.ceil(lo / period - 1e-9)
+    while (k + 1) * period <= hi + 1e-9:
+        m = (t >= k * period) & (t < (k + 1) * period)
+        if m.any():
+            i = int(np.argmax(v[m]))
+            out_t.append(float(t[m][i]))
+            out_v.append(float(v[m][i]))
+        k += 1
+    return np.array(out_t), np.array(out_v)
+
+
+def errors(run, ref, period=None):
+    """Accuracy figures of `run` against `ref` (both from probes()); keys probe.metric. With the
+    motion's `period`, also the impact figures of every pressure probe: the relative error of
+    the mean of the per-period maxima (impacts) and the mean timing difference of those maxima
+    (impact_time_s) -- steadier than the single highest spike, which MPS pressure noise sets."""
     e = {}
     for name, (kind, tr, vr) in ref.items():
         if name not in run:
@@ -198,6 +230,12 @@ def errors(run, ref):
             e[f"{name}.peak"] = float((p - pr) / pr) if pr != 0 else float("nan")
             e[f"{name}.peak_time_s"] = float(t[(t >= lo) & (t <= hi)][np.argmax(v[(t >= lo) & (t <= hi)])]
                                              - tr[m][np.argmax(vr[m])])
+            if period:
+                tk_r, pk_r = period_peaks(tr, vr, period, lo, hi)
+                tk, pk = period_peaks(t, v, period, lo, hi)
+                if len(pk_r) and len(pk) == len(pk_r) and pk_r.mean() != 0:
+                    e[f"{name}.impacts"] = float((pk.mean() - pk_r.mean()) / pk_r.mean())
+                    e[f"{name}.impact_time_s"] = float(np.abs(tk - tk_r).mean())
         else:
             ar, a = np.abs(vr[m]).max(), np.abs(vi).max()
             e[f"{name}.amplitude"] = float((a - ar) / ar) if ar != 0 else float("nan")
@@ -325,6 +363,7 @@ def main():
         sys.exit(f"study: reference {ref_dir} has no pressure or displacement probes to compare")
 
     base_probes = probes(os.path.join(out, "runs", "base")) if base is not None and ref_label != "base" else None
+    period = motion_period(ref_dir)
     rows = []
     for (v, d, _), rec in zip(jobs, records):
         row = {"variant": name_of(v), **v}
@@ -334,9 +373,9 @@ def main():
             row |= {"status": "completed", "wall_time_s": rec["wall_time_s"], "steps": rec["steps"],
                     "particles": rec.get("particles"), "peak_rss_mb": round(rec["peak_rss_mb"], 1),
                     "wall_per_simulated_s": rec["wall_time_s"] / rec["simulated_time_s"]}
-            row |= errors(probes(d), ref)
+            row |= errors(probes(d), ref, period)
             if base_probes:  # the varied setting's own effect, at the base's other settings
-                row |= {f"{k}@base": x for k, x in errors(probes(d), base_probes).items()}
+                row |= {f"{k}@base": x for k, x in errors(probes(d), base_probes, period).items()}
         rows.append(row)
 
     varied = {k for k, _ in grid}
@@ -376,8 +415,14 @@ def main():
     metric = next((m for m in metrics if m.endswith(".l2")), next((m for m in metrics if m.endswith(".amplitude")), None))
     if metric:
         ref_wall = next((r["wall_time_s"] for r in rows if r["variant"] == ref_label and "wall_time_s" in r), None)
-        plot_pareto(os.path.join(out, "pareto.png"), [r for r in rows if r["status"] == "completed"], metric,
+        done = [r for r in rows if r["status"] == "completed"]
+        plot_pareto(os.path.join(out, "pareto.png"), done, metric,
                     f"{name}: {metric} against wall time (reference {ref_label})", ref_wall)
+        # one more front per headline figure: impacts, amplitudes and frequencies of the probes
+        for m in metrics:
+            if m != metric and "@" not in m and m.rsplit(".", 1)[1] in ("impacts", "peak", "amplitude", "frequency"):
+                plot_pareto(os.path.join(out, f"pareto-{m}.png"), done, m,
+                            f"{name}: {m} against wall time (reference {ref_label})", ref_wall)
     print(f"study: {len(rows)} variants; {out}/study.csv, study.md" + (", pareto.png" if metric else ""))
     return 1 if any(r["status"] != "completed" for r in rows) else 0
 

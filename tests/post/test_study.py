@@ -13,6 +13,8 @@ convergence-order formula against closed-form values.
   structure.solver=modal,structure.modes=5; the modal run's S2 amplitude error against the base
   equals the one computed here from its structure.h5 (to 1e-12); --add without
   --one-at-a-time is refused with a message naming the option.
+- impact figures: a pressure history with one spike per 1 s period, against the same spikes 10 %
+  higher and 0.01 s later: impacts = 0.10 and impact_time_s = 0.01 (to 1e-12 / 1e-9).
 - observed_order(): f = 1 + 0.5 h^2 on h = 1, 2, 4 gives p = 2 and GCI = 1.25 * 1 / 3 (Roache
   1998, constant ratio); on h = 1, 1.5, 3 (non-constant ratio) p = 2 to 1e-9.
 """
@@ -50,6 +52,13 @@ def main():
     h = [1.0, 1.5, 3.0]
     p, _ = study.observed_order(h, [1 + 0.5 * x * x for x in h])
     check(abs(p - 2.0) < 1e-9, f"order {p} with a non-constant ratio (2)", failures)
+
+    t = np.arange(0.0, 3.0, 0.001)
+    spikes = lambda shift, scale: np.where(np.isclose((t - shift) % 1.0, 0.3, atol=1e-9),  # noqa: E731
+                                           scale * (1.0 + 0.5 * np.floor(t)), 0.0)
+    e = study.errors({"P": ("pressure", t, spikes(0.01, 1.1))}, {"P": ("pressure", t, spikes(0.0, 1.0))}, 1.0)
+    check(abs(e["P.impacts"] - 0.1) < 1e-12 and abs(e["P.impact_time_s"] - 0.01) < 1e-9,
+          f"impacts {e['P.impacts']:.6g} (0.1), impact timing {e['P.impact_time_s']:.6g} s (0.01)", failures)
 
     out = a.work / "study"
     cmd = ["/usr/bin/python3", str(ROOT / "post" / "study.py"), str(ROOT / "cases" / "roof-beam-step"),

@@ -7,6 +7,7 @@ add_library(fsi_structure
   modal_analysis.cpp
   static_analysis.cpp
   newmark_solver.cpp
+  corotational_solver.cpp
   modal_solver.cpp
   registry.cpp
 )

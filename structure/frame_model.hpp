@@ -76,15 +76,21 @@ public:
   /// Hermite cubic transversely). `nodal_u` has size nodal_size().
   Vec2 displacement_at(const Eigen::VectorXd& nodal_u, int beam, double s) const;
 
-private:
+  /// A frame element: its two nodes, its beam, its reference length [m] and axis direction
+  /// (c, s) = (cos, sin), node 1 -> node 2.
   struct Element {
     std::array<int, 2> nodes;
     int beam;
     double length, c, s;
   };
+  const std::vector<Element>& elements() const { return elements_; }
+  /// Reduced index of each of the element's 6 global DOFs (x, y, theta at node 1, then node 2),
+  /// -1 where supported.
+  std::array<int, 6> element_dofs(const Element& e) const;
+
+private:
   void build_nodes(const std::vector<JointSpec>& joints);
   void assemble();
-  std::array<int, 6> element_dofs(const Element& e) const;
 
   std::vector<BeamSpec> beams_;
   StructureMesh mesh_;

@@ -1,6 +1,7 @@
 #include "structure/modal_solver.hpp"
 
 #include "common/error.hpp"
+#include "structure/saved_state.hpp"
 
 #include <cmath>
 #include <limits>
@@ -100,26 +101,10 @@ double ModalSolver::energy() const {
   return 0.5 * (qd_.squaredNorm() + k_.dot(q_.cwiseAbs2()));
 }
 
-std::vector<double> ModalSolver::save_state() const {
-  const int n = modes_.count();
-  std::vector<double> s;
-  s.reserve(2 + 3 * n);
-  s.push_back(kModalTag);
-  s.push_back(n);
-  for (const Eigen::VectorXd* x : {&q_, &qd_, &g_}) s.insert(s.end(), x->data(), x->data() + n);
-  return s;
-}
+std::vector<double> ModalSolver::save_state() const { return pack_state(kModalTag, modes_.count(), {&q_, &qd_, &g_}); }
 
 void ModalSolver::restore_state(const std::vector<double>& s) {
-  const int n = modes_.count();
-  FSI_CHECK(s.size() == static_cast<std::size_t>(2 + 3 * n) && s[0] == kModalTag && s[1] == n,
-            "structure: saved state does not belong to this modal model (size "
-                << s.size() << ", expected " << 2 + 3 * n << ")");
-  const double* p = s.data() + 2;
-  for (Eigen::VectorXd* x : {&q_, &qd_, &g_}) {
-    *x = Eigen::Map<const Eigen::VectorXd>(p, n);
-    p += n;
-  }
+  unpack_state(s, kModalTag, modes_.count(), {&q_, &qd_, &g_}, "modal");
   update_nodal_state();
 }
 

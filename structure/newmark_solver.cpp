@@ -1,6 +1,7 @@
 #include "structure/newmark_solver.hpp"
 
 #include "common/error.hpp"
+#include "structure/saved_state.hpp"
 #include "structure/static_analysis.hpp"
 
 #include <cmath>
@@ -82,25 +83,11 @@ double NewmarkSolver::energy() const {
 }
 
 std::vector<double> NewmarkSolver::save_state() const {
-  const int n = model_.dof_count();
-  std::vector<double> s;
-  s.reserve(2 + 4 * n);
-  s.push_back(kNewmarkTag);
-  s.push_back(n);
-  for (const Eigen::VectorXd* x : {&u_, &v_, &a_, &f_}) s.insert(s.end(), x->data(), x->data() + n);
-  return s;
+  return pack_state(kNewmarkTag, model_.dof_count(), {&u_, &v_, &a_, &f_});
 }
 
 void NewmarkSolver::restore_state(const std::vector<double>& s) {
-  const int n = model_.dof_count();
-  FSI_CHECK(s.size() == static_cast<std::size_t>(2 + 4 * n) && s[0] == kNewmarkTag && s[1] == n,
-            "structure: saved state does not belong to this beam-fem model (size "
-                << s.size() << ", expected " << 2 + 4 * n << ")");
-  const double* p = s.data() + 2;
-  for (Eigen::VectorXd* x : {&u_, &v_, &a_, &f_}) {
-    *x = Eigen::Map<const Eigen::VectorXd>(p, n);
-    p += n;
-  }
+  unpack_state(s, kNewmarkTag, model_.dof_count(), {&u_, &v_, &a_, &f_}, "beam-fem");
   update_nodal_state();
 }
 

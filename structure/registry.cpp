@@ -1,6 +1,7 @@
 #include "structure/registry.hpp"
 
 #include "common/error.hpp"
+#include "structure/corotational_solver.hpp"
 #include "structure/modal_solver.hpp"
 #include "structure/newmark_solver.hpp"
 
@@ -19,6 +20,10 @@ const std::vector<std::pair<std::string, Factory>>& registry() {
       {"beam-fem",
        [](const FrameModel& m, const StructureParams& p) {
          return std::make_unique<NewmarkSolver>(m, p);
+       }},
+      {"beam-corotational",
+       [](const FrameModel& m, const StructureParams& p) {
+         return std::make_unique<CorotationalSolver>(m, p);
        }},
       {"modal",
        [](const FrameModel& m, const StructureParams& p) {

@@ -44,6 +44,9 @@ class EverySolver : public ::testing::TestWithParam<std::string> {};
 // The Finite Element Method, Sec. 9.3), the exact modal integration conserves each modal energy.
 // Acceptance: max relative drift < 1e-6.
 TEST_P(EverySolver, UndampedEnergyIsConservedOver1000Periods) {
+  if (GetParam() == "beam-corotational")  // by design: HHT-alpha dissipates (test_corotational.cpp)
+    GTEST_SKIP() << "beam-corotational integrates with numerical dissipation (HHT-alpha); its energy "
+                    "is checked in Corotational.FreeSwingLosesLittleEnergy";
   const FrameModel m = roof();
   const Modes modes = compute_modes(m, 3);
   StructureParams params;

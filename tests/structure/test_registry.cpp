@@ -12,7 +12,7 @@ using namespace fsi::structure;
 using namespace fsi::structure::test;
 
 TEST(Registry, NamesAreListed) {
-  EXPECT_EQ(structure_solver_names(), (std::vector<std::string>{"beam-fem", "modal"}));
+  EXPECT_EQ(structure_solver_names(), (std::vector<std::string>{"beam-fem", "beam-corotational", "modal"}));
 }
 
 TEST(Registry, EachNameBuildsItsSolver) {
@@ -36,7 +36,7 @@ TEST(Registry, UnknownNameListsValidChoices) {
       FAIL() << "no error for " << name;
     } catch (const fsi::Error& e) {
       EXPECT_EQ(std::string(e.what()), "structure.solver: unknown solver \"" + name +
-                                           "\"; valid choices are: beam-fem, modal");
+                                           "\"; valid choices are: beam-fem, beam-corotational, modal");
     }
   }
 }

@@ -176,6 +176,12 @@ struct CouplingParams {
   double tolerance = 1e-4;              ///< coupling.tolerance: implicit, relative displacement residual
   int max_iterations = 50;              ///< coupling.max_iterations: implicit, per window
   double relaxation = 0.5;              ///< coupling.relaxation: implicit, first Aitken factor
+  /// coupling.loads: the direction of the pressure loads the coupler gives the structure:
+  /// "reference" (the walls' undeformed normals: linear theory, the paper's) or "follower"
+  /// (turned with each element's rotation, as pressure on a wall that swings far acts). A case
+  /// may say "auto" (the default): follower for a geometrically nonlinear structure
+  /// (structure.solver = "beam-corotational"), else reference; the reader resolves it.
+  std::string loads = "auto";
 };
 
 /// [[probe]]

@@ -608,6 +608,7 @@ Case build_case(const toml::table& root, Context& ctx, const std::string& direct
     c.coupling.tolerance = s.number("tolerance", c.coupling.tolerance, positive(), "[-]");
     c.coupling.max_iterations = static_cast<int>(s.integer("max_iterations", c.coupling.max_iterations, 1, 10000));
     c.coupling.relaxation = s.number("relaxation", c.coupling.relaxation, positive(), "[-]");
+    c.coupling.loads = s.choice("loads", c.coupling.loads, {"auto", "reference", "follower"});
     if (!c.coupling.curve_keys.empty())
       c.coupling.curve_keys = std::filesystem::absolute(c.coupling.curve_keys).string();
     s.finish();
@@ -644,6 +645,9 @@ Case build_case(const toml::table& root, Context& ctx, const std::string& direct
     c.coupling.scheme = scheme;
     c.coupling.scheme_reason = "coupling.scheme = \"auto\": " + why;
   }
+
+  if (c.coupling.loads == "auto")  // resolved here too; case.resolved.toml keeps "auto"
+    c.coupling.loads = c.structure.solver == "beam-corotational" ? "follower" : "reference";
 
   c.resolved_toml = emit_toml(resolved);
   return c;

@@ -2,6 +2,7 @@
 
 #include "common/error.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -74,8 +75,15 @@ InterfaceMapping::InterfaceMapping(const protocol::FluidHello& fluid,
                                              "elastic walls");
 }
 
-Eigen::VectorXd InterfaceMapping::nodal_loads(const std::vector<double>& pressure) const {
+Eigen::Matrix2d InterfaceMapping::section_rotation(int e, const std::vector<double>* u) const {
+  if (!u) return Eigen::Matrix2d::Identity();
+  const Element& el = elements_[e];
+  return Eigen::Rotation2Dd(0.5 * ((*u)[3 * el.a + 2] + (*u)[3 * el.b + 2])).toRotationMatrix();
+}
+
+Eigen::VectorXd InterfaceMapping::nodal_loads(const std::vector<double>& pressure, const std::vector<double>* u) const {
   FSI_CHECK(pressure.size() == element_.size(), "internal: pressure count mismatch");
+  FSI_CHECK(!u || u->size() == 3 * nodes_.size(), "internal: nodal displacement size mismatch");
   Eigen::VectorXd f = Eigen::VectorXd::Zero(3 * static_cast<Eigen::Index>(nodes_.size()));
   for (std::size_t p = 0; p < element_.size(); ++p) {
     const Vec2 F = pressure[p] * force_dir_[p];
@@ -86,8 +94,10 @@ Eigen::VectorXd InterfaceMapping::nodal_loads(const std::vector<double>& pressur
     // Shape functions: linear axial, Hermite cubic transverse (v along el.normal, theta = dv/ds).
     const double n1 = 1 - 3 * xi * xi + 2 * xi * xi * xi, n3 = 3 * xi * xi - 2 * xi * xi * xi;
     const double n2 = L * (xi - 2 * xi * xi + xi * xi * xi), n4 = L * (-xi * xi + xi * xi * xi);
-    const Vec2 fa = (1 - xi) * ft * el.tangent + n1 * fn * el.normal;
-    const Vec2 fb = xi * ft * el.tangent + n3 * fn * el.normal;
+    // follower: the section's axes turned with it; the components along them are unchanged
+    const Eigen::Matrix2d R = section_rotation(element_[p], u);
+    const Vec2 fa = R * ((1 - xi) * ft * el.tangent + n1 * fn * el.normal);
+    const Vec2 fb = R * (xi * ft * el.tangent + n3 * fn * el.normal);
     f[3 * el.a] += fa.x();
     f[3 * el.a + 1] += fa.y();
     f[3 * el.a + 2] += n2 * fn;
@@ -98,9 +108,10 @@ Eigen::VectorXd InterfaceMapping::nodal_loads(const std::vector<double>& pressur
   return f;
 }
 
-Vec2 InterfaceMapping::fluid_force(const std::vector<double>& pressure) const {
+Vec2 InterfaceMapping::fluid_force(const std::vector<double>& pressure, const std::vector<double>* u) const {
   Vec2 F = Vec2::Zero();
-  for (std::size_t p = 0; p < element_.size(); ++p) F += pressure[p] * force_dir_[p];
+  for (std::size_t p = 0; p < element_.size(); ++p)
+    F += section_rotation(element_[p], u) * (pressure[p] * force_dir_[p]);
   return F;
 }
 

@@ -42,10 +42,14 @@ public:
   /// Element (group) of each particle.
   const std::vector<int>& particle_element() const { return element_; }
 
-  /// Nodal loads (Fx, Fy, Mz per node) [N, N, N m] from per-particle pressures [Pa].
-  Eigen::VectorXd nodal_loads(const std::vector<double>& pressure) const;
-  /// Net force sum_i p_i L_i W n_i [N] of the same pressures, as the fluid side sees it.
-  Vec2 fluid_force(const std::vector<double>& pressure) const;
+  /// Nodal loads (Fx, Fy, Mz per node) [N, N, N m] from per-particle pressures [Pa]. With the
+  /// nodal displacements `u` (3 per node; coupling.loads = "follower") every group's loads are
+  /// turned by its section's rotation theta_c, as a pressure on the swung wall acts; without,
+  /// along the undeformed normals (linear theory).
+  Eigen::VectorXd nodal_loads(const std::vector<double>& pressure, const std::vector<double>* u = nullptr) const;
+  /// Net force sum_i p_i L_i W n_i [N] of the same pressures, as the fluid side sees it (n_i
+  /// turned by theta_c with `u`).
+  Vec2 fluid_force(const std::vector<double>& pressure, const std::vector<double>* u = nullptr) const;
 
   /// Particle displacement, velocity, acceleration (2 per particle) from nodal ones (3 per
   /// node: x, y, rotation and their rates).
@@ -54,6 +58,8 @@ public:
                            std::vector<double>& v_out, std::vector<double>& a_out) const;
 
 private:
+  /// The rotation R(theta_c) of element e's section (identity without u).
+  Eigen::Matrix2d section_rotation(int e, const std::vector<double>* u) const;
   struct Element {
     int a, b, beam;
     Vec2 centre, tangent, normal;  // normal = tangent rotated +90 deg

@@ -64,6 +64,11 @@ public:
                           : fs::path(structure_exe).filename().string();
     summary_.processes = {"fsi-coupler", "fsi-fluid", structure_name_};
     summary_.choices["coupling.scheme"] = scene_.coupling.scheme;
+    if (scene_.coupling.loads == "follower") {
+      summary_.choices["coupling.loads"] = "follower";
+      std::cout << "[coupler] loads: follower (turned with each section's rotation; structure.solver = "
+                << scene_.structure.solver << ")" << std::endl;
+    }
     if (!scene_.coupling.scheme_reason.empty()) {
       summary_.choices["coupling.scheme_reason"] = scene_.coupling.scheme_reason;
       std::cout << "[coupler] " << scene_.coupling.scheme_reason << std::endl;
@@ -289,6 +294,7 @@ private:
 
   void loop() {
     const bool implicit = scene_.coupling.scheme == "implicit";
+    const bool follower = scene_.coupling.loads == "follower";  // loads turned with the wall
     const std::size_t np = mapping_->particle_count(), nn = mapping_->node_count();
     const double dt_s = scene_.time.dt_s * scene_.coupling.k;
     const long every_windows = std::max(1L, scene_.time.output_every() / scene_.coupling.k);
@@ -313,7 +319,7 @@ private:
         a.rt_fluid = since(t0);
         FSI_CHECK(a.fr.window == adv.window, "FluidResult for window " << a.fr.window << ", expected "
                                                                        << adv.window);
-        a.loads = mapping_->nodal_loads(a.fr.mean_pressure);
+        a.loads = mapping_->nodal_loads(a.fr.mean_pressure, follower ? &state_.displacement : nullptr);
         protocol::StructureAdvance sa;
         sa.window = adv.window;
         sa.dt_s = dt_s;
@@ -383,7 +389,7 @@ private:
       const Eigen::VectorXd& loads = at.loads;
       const auto& fr = at.fr;
       auto next = std::move(at.next);
-      const Vec2 f_fluid = mapping_->fluid_force(fr.mean_pressure);
+      const Vec2 f_fluid = mapping_->fluid_force(fr.mean_pressure, follower ? &state_.displacement : nullptr);
       Vec2 f_struct = Vec2::Zero();
       for (std::size_t i = 0; i < nn; ++i) f_struct += Vec2(loads[3 * i], loads[3 * i + 1]);
       // Work of the interface loads on the structure's displacement increment, with the mean of

@@ -175,6 +175,24 @@ TEST(CaseReader, NonLoopbackEndpointNeedsCurveKeys) {
 // coupling.scheme = "auto": the added-mass ratio rho_f L_wet / (rho_s t) per beam, against hand
 // values, and the pick on both sides of kAutoImplicitRatio (docs/stability.md measures where the
 // weak scheme holds: the paper's tank and the rubber gate, and where it diverges: a lighter gate).
+TEST(CaseReader, LoadsFollowTheWallOnlyForTheNonlinearBeam) {
+  // coupling.loads = "auto" (default): follower with structure.solver = "beam-corotational", else
+  // reference; an explicit choice is kept; a bad one names the key and the choices.
+  const std::string gate = std::string(FSI_SOURCE_DIR) + "/cases/rubber-gate/case.toml";
+  EXPECT_EQ(fsi::read_case(gate, {"structure.solver=beam-fem"}).coupling.loads, "reference");
+  EXPECT_EQ(fsi::read_case(gate, {"structure.solver=beam-corotational"}).coupling.loads, "follower");
+  EXPECT_EQ(fsi::read_case(gate, {"structure.solver=beam-corotational", "coupling.loads=reference"}).coupling.loads,
+            "reference");
+  EXPECT_EQ(fsi::read_case(gate, {"structure.solver=modal", "coupling.loads=follower"}).coupling.loads, "follower");
+  try {
+    fsi::read_case(gate, {"coupling.loads=sideways"});
+    FAIL() << "no error for coupling.loads = sideways";
+  } catch (const fsi::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("coupling.loads"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("follower"), std::string::npos) << e.what();
+  }
+}
+
 TEST(CaseReader, AutoSchemeFromAddedMassEstimate) {
   const std::string src = FSI_SOURCE_DIR;
   const fsi::Case tank = fsi::read_case(src + "/cases/elastic-tank-roll/case.toml", {"coupling.scheme=auto"});

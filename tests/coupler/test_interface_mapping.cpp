@@ -3,6 +3,7 @@
 #include "common/error.hpp"
 #include "coupler/interface_mapping.hpp"
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <gtest/gtest.h>
 #include <random>
@@ -66,6 +67,32 @@ TEST(InterfaceMapping, UniformPressureGivesTextbookConsistentLoads) {
     EXPECT_NEAR(f[3 * i + 2], 0.0, 1e-12 * q * h * h);     // moments cancel
     EXPECT_NEAR(f[3 * i], 0.0, 1e-12 * q * h);
   }
+}
+
+TEST(InterfaceMapping, FollowerLoadsTurnWithTheSections) {
+  // coupling.loads = "follower": with every node rotated by theta the nodal forces are the
+  // reference ones turned by R(theta) and the moments unchanged (a rigid rotation of the wall
+  // carries its pressure load with it); the coupler's fluid force turns alike and still equals
+  // the nodal sum. theta = 0 gives the reference loads exactly.
+  const double L = 0.9, th = 0.7;
+  const int ne = 9;
+  InterfaceMapping m(gauss_particles(L, ne), beam(L, ne));
+  std::vector<double> p(2 * ne);
+  for (int i = 0; i < 2 * ne; ++i) p[i] = 1000.0 + 100.0 * i;
+  std::vector<double> u(3 * (ne + 1), 0.0);
+  EXPECT_EQ(m.nodal_loads(p, &u), m.nodal_loads(p));
+  for (int i = 0; i <= ne; ++i) u[3 * i + 2] = th;
+  const Eigen::VectorXd f0 = m.nodal_loads(p), f = m.nodal_loads(p, &u);
+  const Eigen::Matrix2d R = Eigen::Rotation2Dd(th).toRotationMatrix();
+  Vec2 sum = Vec2::Zero();
+  for (int i = 0; i <= ne; ++i) {
+    const Vec2 turned = R * Vec2(f0[3 * i], f0[3 * i + 1]);
+    EXPECT_NEAR((Vec2(f[3 * i], f[3 * i + 1]) - turned).norm(), 0.0, 1e-12 * f0.norm());
+    EXPECT_NEAR(f[3 * i + 2], f0[3 * i + 2], 1e-12 * f0.norm());
+    sum += Vec2(f[3 * i], f[3 * i + 1]);
+  }
+  EXPECT_NEAR((m.fluid_force(p, &u) - R * m.fluid_force(p)).norm(), 0.0, 1e-12 * sum.norm());
+  EXPECT_NEAR((m.fluid_force(p, &u) - sum).norm(), 0.0, 1e-12 * sum.norm());
 }
 
 TEST(InterfaceMapping, TotalForceIsConservedTo1e12) {

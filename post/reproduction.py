@@ -53,6 +53,24 @@ def l0_of(run):
         return float(attr(f, "fluid.l0"))
 
 
+def surface_difference(fr, tr, fe, te, t, l0):
+    """Mean and largest |difference| [m] of the free-surface height between two runs at time t:
+    the highest fluid particle in each 2 l0 wide column that both runs have water in."""
+    tops = []
+    for f, times in ((fr, tr), (fe, te)):
+        k = int(np.argmin(np.abs(times - t)))
+        xk = f["snapshots/positions"][k][:, :2]
+        fl = f["snapshots/kind"][k].ravel() == 0
+        col = np.floor(xk[fl, 0] / (2 * l0)).astype(int)
+        top = {}
+        for c, y in zip(col, xk[fl, 1]):
+            top[c] = max(top.get(c, -np.inf), y)
+        tops.append(top)
+    both = sorted(set(tops[0]) & set(tops[1]))
+    dy = np.abs(np.array([tops[1][c] - tops[0][c] for c in both]))
+    return float(dy.mean()), float(dy.max()), len(both)
+
+
 def rigid_figures(a):
     """Figs. 5 and 6 of the paper from rigid-tank-roll runs."""
     fig, x = plt.subplots(figsize=(9, 3.8))
@@ -61,6 +79,10 @@ def rigid_figures(a):
         tp, p = series(os.path.join(run, "fluid.h5"), "P1", "pressure")
         x.plot(tp / T, p / 1e3, lw=0.6, label=label or run)
         print(f"rigid {label or run}: P1 to t = {tp[-1]:.3f} s, max {p.max() / 1e3:.1f} kPa at t = {tp[p.argmax()]:.4f} s")
+        for k in range(int(tp[-1] / T)):  # the largest P1 of each whole roll period
+            m = (tp >= k * T) & (tp < (k + 1) * T)
+            i = int(np.argmax(p[m]))
+            print(f"  period {k + 1}: P1 max {p[m][i] / 1e3:.2f} kPa at t = {tp[m][i]:.4f} s (t / T = {tp[m][i] / T:.3f})")
     x.set_xlabel("t / T")
     x.set_ylabel("P1 [kPa]")
     x.set_title("P1 in the rigid tank at three resolutions (paper Fig. 5)")
@@ -96,6 +118,9 @@ def rigid_figures(a):
                 x.set_xticks([])
                 x.set_yticks([])
                 x.set_title(f"{name}, t = {t:.2f} s (t / T = {t / T:.2f})", fontsize=8)
+            d = surface_difference(fr, tr, fe, tel, t, l0)
+            print(f"  t = {t:.2f} s: free surface, elastic - rigid (highest fluid particle per 2 l0 column): "
+                  f"mean |dy| {d[0] / l0:.2f} l0, largest {d[1] / l0:.2f} l0 over {d[2]} columns")
         fig.tight_layout()
         fig.savefig(os.path.join(a.img, "repro-fig6-free-surface.png"), dpi=100)
         print(f"Fig. 6 instants: {', '.join(f'{t:.2f}' for t in picks)} s (first strong P1 impact at {first:.3f} s)")

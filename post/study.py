@@ -126,12 +126,22 @@ def completed(out, overrides):
         return False
 
 
+def particle_count(run_dir):
+    """Particles of a run's fluid (fluid.h5 snapshots; a coupled summary does not count them)."""
+    try:
+        with h5py.File(os.path.join(run_dir, "fluid.h5"), "r") as f:
+            return int(f["snapshots/kind"].shape[1])
+    except (OSError, KeyError):
+        return None
+
+
 def run_variant(case, out, overrides):
     """Runs one variant through the launcher (unless already done); returns its record."""
     record_path = os.path.join(out, "study-run.json")
     if completed(out, overrides):
         with open(record_path) as f:
-            return json.load(f) | {"reused": True}
+            rec = json.load(f) | {"reused": True}
+        return rec | {"particles": rec.get("particles") or particle_count(out)}
     cmd = [os.path.join(BIN, "fsi-coupler"), "launch", case, "--out", out]
     for s in overrides:
         cmd += ["--set", s]
@@ -146,7 +156,8 @@ def run_variant(case, out, overrides):
         s = json.load(f)
     rec = {"overrides": overrides, "wall_time_s": s["wall_time_s"], "steps": s["steps"],
            "simulated_time_s": s["simulated_time_s"],
-           "particles": s.get("counts", {}).get("particles"), "peak_rss_mb": usage.ru_maxrss / 1024.0}
+           "particles": s.get("counts", {}).get("particles") or particle_count(out),
+           "peak_rss_mb": usage.ru_maxrss / 1024.0}
     with open(record_path, "w") as f:
         json.dump(rec, f, indent=1)
     return rec

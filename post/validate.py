@@ -199,9 +199,17 @@ def gate(args):
             rc = launch("cases/rubber-gate", out, [f"coupling.scheme={scheme}", f"beam.0.density={rho}"])
             runs.append((scheme, rho, out, rc))
     for scheme, rho, out, rc in runs:
-        expect_ok = not (scheme == "weak" and rho == 300)
-        check(f"gate {scheme} rho_s={rho}", (rc == 0) == expect_ok,
-              f"exit {rc}; expected {'to complete' if expect_ok else 'to diverge (added-mass ratio 53 > 50)'}")
+        # the weak scheme on the light gate (added-mass ratio 53 > 50) is unstable: with the
+        # linear beam it diverged; with the co-rotational one it completes but makes energy at
+        # the interface, which post/stability.py reports
+        unstable = scheme == "weak" and rho == 300
+        st = subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "post", "stability.py"), out],
+                            capture_output=True, text=True, cwd=ROOT) if rc == 0 else None
+        made = st is not None and "FAIL interface energy" in st.stdout
+        ok = (rc != 0 or made) if unstable else (rc == 0 and not made)
+        check(f"gate {scheme} rho_s={rho}", ok,
+              f"exit {rc}, interface energy {'made' if made else 'balanced'}; expected "
+              f"{'divergence or energy made at the interface' if unstable else 'to complete, balanced'}")
     peaks = {}
     for scheme, rho, out, rc in runs:
         if rc == 0:

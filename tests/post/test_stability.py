@@ -7,10 +7,11 @@
   and the rubber gate (cases/rubber-gate, implicit coupling, 0.06 s: the gate opens 30 mm): both
   complete and pass every check of post/stability.py.
 - the checker can fail: a gate 11 times lighter than rubber (100 kg/m^3, added-mass ratio 158)
-  with the paper's weak scheme diverges (measured at 0.057 s); the launcher exits non-zero and
-  post/stability.py, run on what was written before the stop, fails on the energy made at the
-  interface (the gate's work on the water and the water's work on the gate both growing: the
-  added-mass instability).
+  with the paper's weak scheme, 0.1 s, is unstable: with the case's co-rotational beam it runs on
+  while energy is made at the interface (measured 1.34 J/m by 0.1 s against 0.045 allowed; with
+  the linear beam-fem it diverged at 0.057 s); post/stability.py, on what was written, fails it on
+  the energy made at the interface (the gate's work on the water and the water's work on the
+  gate both growing: the added-mass instability).
 """
 
 import argparse
@@ -58,7 +59,9 @@ def main():
 
     out = a.work / "stability-light-gate-weak"
     r = run("rubber-gate", out, ["coupling.scheme=weak", "beam.0.density=100", "time.end=0.1"])
-    check(r.returncode != 0, f"the light gate diverges with the weak scheme (exit {r.returncode})", failures)
+    # with the co-rotational beam the run completes (measured: 1.34 J/m made by 0.1 s); with the
+    # linear one it diverged at 0.057 s: either way the checker must fail it
+    print(f"light gate, weak scheme: exit {r.returncode}")
     s = stability(out)
     print(s.stdout, end="")
     check(s.returncode == 1 and "FAIL interface energy" in s.stdout,

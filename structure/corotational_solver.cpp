@@ -127,6 +127,7 @@ void CorotationalSolver::solve_static(const Eigen::VectorXd& nodal_loads) {
   for (int inc = 1; inc <= increments; ++inc) {
     const Eigen::VectorXd f = target * (static_cast<double>(inc) / increments);
     bool converged = false;
+    double du_prev = std::numeric_limits<double>::infinity();
     for (iterations_ = 1; iterations_ <= kMaxNewton && !converged; ++iterations_) {
       internal_force(u, fint, &kt);
       Eigen::SimplicialLDLT<SparseMatrix> solver(kt);
@@ -134,7 +135,9 @@ void CorotationalSolver::solve_static(const Eigen::VectorXd& nodal_loads) {
                 "structure: the tangent stiffness is singular (a mechanism?) in the static solve");
       const Eigen::VectorXd du = solver.solve(f - fint);
       u += du;
-      converged = du.norm() <= kNewtonTolerance * std::max(1e-12, u.norm());
+      const double dn = du.norm(), un = std::max(1e-300, u.norm());  // as in advance()
+      converged = dn <= kNewtonTolerance * un || (dn >= 0.5 * du_prev && dn <= 1e-9 * un);
+      du_prev = dn;
     }
     FSI_CHECK(converged, "beam-corotational: the static solve did not converge in load increment "
                              << inc << " of " << increments << " (" << kMaxNewton << " Newton iterations)");

@@ -160,7 +160,7 @@ TEST(FsiErrors, OneClearLineAndNonZeroExit) {
                          " --set structure.solver=fem");
     EXPECT_EQ(r.code, 1);
     EXPECT_NE(r.out.find("[structure] error: structure.solver: unknown solver \"fem\"; valid "
-                         "choices are: beam-fem, modal\n"),
+                         "choices are: beam-fem, beam-corotational, modal\n"),
               std::string::npos)
         << r.out;
     EXPECT_NE(slurp(out / "summary.json").find("\"status\": \"failed\""), std::string::npos);

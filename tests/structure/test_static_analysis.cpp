@@ -187,8 +187,12 @@ TEST(Frames, MechanismIsReported) {
   EXPECT_NO_THROW(solve_static(ss, Eigen::VectorXd::Zero(ss.nodal_size())));
 }
 
-// Both solvers' solve_static(): beam-fem equals the static analysis exactly; modal with all
-// modes equals it to 1e-8 relative (round-off of the dense eigen-solve).
+// Every solver's solve_static(): beam-fem equals the static analysis exactly; modal with all
+// modes equals it to 1e-8 relative (round-off of the dense eigen-solve). beam-corotational is
+// geometrically nonlinear: at this load the wall deflects ~5 mm, more than its 4 mm thickness,
+// and the pinned end's membrane tension stiffens it (measured 22 % less deflection, as it
+// should); it is compared at 1e-4 of the load, where the nonlinear terms ((w/t)^2 ~ 1e-8) vanish:
+// tolerance 1e-6.
 TEST(StaticDeflection, SolversSolveStaticAgree) {
   const FrameModel m = single_beam(kWallLength, 40, Support::Clamped, Support::Pinned);
   const LoadSpec load{"beam", "triangular", "start", 3000.0, "constant", 0, 0};
@@ -198,9 +202,11 @@ TEST(StaticDeflection, SolversSolveStaticAgree) {
   params.modes = m.dof_count();
   for (const auto& name : structure_solver_names()) {
     auto solver = make_structure_solver(name, m, params);
-    solver->solve_static(f);
-    const double err = (solver->state().displacement - u).norm() / u.norm();
-    std::printf("[ measured ] %s static vs K\\f: relative difference %.2e\n", name.c_str(), err);
-    EXPECT_LT(err, 1e-8) << name;
+    const bool nonlinear = name == "beam-corotational";
+    const double scale = nonlinear ? 1e-4 : 1.0;
+    solver->solve_static(scale * f);
+    const double err = (solver->state().displacement - scale * u).norm() / (scale * u.norm());
+    std::printf("[ measured ] %s static vs K\\f (load x %g): relative difference %.2e\n", name.c_str(), scale, err);
+    EXPECT_LT(err, nonlinear ? 1e-6 : 1e-8) << name;
   }
 }

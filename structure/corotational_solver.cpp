@@ -3,6 +3,7 @@
 #include "common/error.hpp"
 #include "structure/saved_state.hpp"
 
+#include <Eigen/SparseCholesky>
 #include <cmath>
 #include <limits>
 
@@ -13,6 +14,13 @@ constexpr double kCorotationalTag = 1003.0;  // first entry of a saved state
 constexpr int kMaxNewton = 40;
 constexpr double kNewtonTolerance = 1e-10;
 constexpr double kHhtAlpha = -0.1;  // numerical dissipation of the stiff (axial) modes
+
+/// Newton's stopping rule: the correction dn is below kNewtonTolerance of the displacement
+/// `scale`, or it has stopped shrinking (quadratic convergence reached round-off) while below
+/// 1e-9 of `floor_scale`.
+bool newton_converged(double dn, double du_prev, double scale, double floor_scale) {
+  return dn <= kNewtonTolerance * scale || (dn >= 0.5 * du_prev && dn <= 1e-9 * floor_scale);
+}
 
 /// An angle wrapped to (-pi, pi].
 double wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }
@@ -107,14 +115,9 @@ void CorotationalSolver::set_initial_conditions(const Eigen::VectorXd& u0, const
   u_ = model_.reduce_kinematics(u0);
   v_ = model_.reduce_kinematics(v0);
   f_ = f_prev_ = model_.reduce_loads(f0);
-  a_ = Eigen::VectorXd::Zero(model_.dof_count());
-  if (model_.dof_count() > 0) {
-    Eigen::SimplicialLDLT<SparseMatrix> mass(model_.mass());
-    FSI_CHECK(mass.info() == Eigen::Success, "structure: mass matrix factorization failed");
-    Eigen::VectorXd fint;
-    internal_force(u_, fint, nullptr);
-    a_ = mass.solve(f_ - c_ * v_ - fint);
-  }
+  Eigen::VectorXd fint;
+  internal_force(u_, fint, nullptr);
+  a_ = model_.solve_mass(f_ - c_ * v_ - fint);
   update_nodal_state();
 }
 
@@ -135,8 +138,8 @@ void CorotationalSolver::solve_static(const Eigen::VectorXd& nodal_loads) {
                 "structure: the tangent stiffness is singular (a mechanism?) in the static solve");
       const Eigen::VectorXd du = solver.solve(f - fint);
       u += du;
-      const double dn = du.norm(), un = std::max(1e-300, u.norm());  // as in advance()
-      converged = dn <= kNewtonTolerance * un || (dn >= 0.5 * du_prev && dn <= 1e-9 * un);
+      const double dn = du.norm(), un = std::max(1e-300, u.norm());
+      converged = newton_converged(dn, du_prev, un, un);
       du_prev = dn;
     }
     FSI_CHECK(converged, "beam-corotational: the static solve did not converge in load increment "
@@ -180,10 +183,9 @@ void CorotationalSolver::advance(double dt) {
               "beam-corotational: the effective tangent matrix is not factorizable (dt = " << dt << ")");
     const Eigen::VectorXd du = solver.solve(res);
     u += du;
-    // converged: the correction is tiny against the step's displacement, or it has stopped
-    // shrinking (Newton's quadratic convergence reached round-off) while tiny against u itself
+    // against the step's displacement; the round-off floor against u itself
     const double dn = du.norm();
-    converged = dn <= kNewtonTolerance * scale || (dn >= 0.5 * du_prev && dn <= 1e-9 * std::max(scale, u.norm()));
+    converged = newton_converged(dn, du_prev, scale, std::max(scale, u.norm()));
     du_prev = dn;
   }
   FSI_CHECK(converged, "beam-corotational: Newton did not converge in " << kMaxNewton
@@ -196,11 +198,7 @@ void CorotationalSolver::advance(double dt) {
   update_nodal_state();
 }
 
-void CorotationalSolver::update_nodal_state() {
-  state_.displacement = model_.expand(u_);
-  state_.velocity = model_.expand(v_);
-  state_.acceleration = model_.expand(a_);
-}
+void CorotationalSolver::update_nodal_state() { model_.expand_state(u_, v_, a_, state_); }
 
 double CorotationalSolver::energy() const {
   double strain = 0.0;

@@ -31,8 +31,6 @@
 // deformed wall: coupling.loads, docs/case-format.md).
 #include "structure/frame_solver.hpp"
 
-#include <Eigen/SparseCholesky>
-
 namespace fsi::structure {
 
 class CorotationalSolver final : public FrameSolver {

@@ -2,6 +2,8 @@
 
 #include <functional>
 
+#include <Eigen/SparseCholesky>
+
 #include "common/error.hpp"
 
 #include <algorithm>
@@ -199,6 +201,20 @@ void FrameModel::assemble() {
 SparseMatrix FrameModel::rayleigh_damping(double alpha1, double alpha2) const {
   SparseMatrix c = alpha1 * m_ + alpha2 * k_;
   return c;
+}
+
+Eigen::VectorXd FrameModel::solve_mass(const Eigen::VectorXd& rhs) const {
+  if (dof_count_ == 0) return Eigen::VectorXd::Zero(0);
+  Eigen::SimplicialLDLT<SparseMatrix> mass(m_);
+  FSI_CHECK(mass.info() == Eigen::Success, "structure: mass matrix factorization failed");
+  return mass.solve(rhs);
+}
+
+void FrameModel::expand_state(const Eigen::VectorXd& u, const Eigen::VectorXd& v, const Eigen::VectorXd& a,
+                              NodalState& state) const {
+  state.displacement = expand(u);
+  state.velocity = expand(v);
+  state.acceleration = expand(a);
 }
 
 Eigen::VectorXd FrameModel::expand(const Eigen::VectorXd& reduced) const {

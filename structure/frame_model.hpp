@@ -52,6 +52,12 @@ public:
   const SparseMatrix& mass() const { return m_; }
   /// Rayleigh damping C = alpha1 M + alpha2 K (alpha1 [1/s], alpha2 [s]).
   SparseMatrix rayleigh_damping(double alpha1, double alpha2) const;
+  /// Accelerations M^-1 rhs on the reduced DOFs (the consistent initial acceleration of a
+  /// solver: rhs = f - C v - internal force). Throws fsi::Error if M does not factorize.
+  Eigen::VectorXd solve_mass(const Eigen::VectorXd& rhs) const;
+  /// Reduced displacement, velocity and acceleration expanded into nodal `state`.
+  void expand_state(const Eigen::VectorXd& u, const Eigen::VectorXd& v, const Eigen::VectorXd& a,
+                    NodalState& state) const;
 
   /// Reduced -> nodal kinematics (size nodal_size()).
   Eigen::VectorXd expand(const Eigen::VectorXd& reduced) const;

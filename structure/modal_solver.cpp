@@ -92,9 +92,7 @@ void ModalSolver::advance(double dt) {
 
 void ModalSolver::update_nodal_state() {
   const Eigen::VectorXd qdd = g_ - c_.cwiseProduct(qd_) - k_.cwiseProduct(q_);
-  state_.displacement = model_.expand(modes_.shapes * q_);
-  state_.velocity = model_.expand(modes_.shapes * qd_);
-  state_.acceleration = model_.expand(modes_.shapes * qdd);
+  model_.expand_state(modes_.shapes * q_, modes_.shapes * qd_, modes_.shapes * qdd, state_);
 }
 
 double ModalSolver::energy() const {

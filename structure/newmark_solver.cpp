@@ -32,13 +32,7 @@ void NewmarkSolver::set_initial_conditions(const Eigen::VectorXd& u0, const Eige
   u_ = model_.reduce_kinematics(u0);
   v_ = model_.reduce_kinematics(v0);
   f_ = model_.reduce_loads(f0);
-  a_ = Eigen::VectorXd::Zero(model_.dof_count());
-  if (model_.dof_count() > 0) {
-    Eigen::SimplicialLDLT<SparseMatrix> mass(model_.mass());
-    FSI_CHECK(mass.info() == Eigen::Success, "structure: mass matrix factorization failed");
-    const Eigen::VectorXd rhs = f_ - c_ * v_ - model_.stiffness() * u_;
-    a_ = mass.solve(rhs);
-  }
+  a_ = model_.solve_mass(f_ - c_ * v_ - model_.stiffness() * u_);
   update_nodal_state();
 }
 
@@ -72,11 +66,7 @@ void NewmarkSolver::advance(double dt) {
   update_nodal_state();
 }
 
-void NewmarkSolver::update_nodal_state() {
-  state_.displacement = model_.expand(u_);
-  state_.velocity = model_.expand(v_);
-  state_.acceleration = model_.expand(a_);
-}
+void NewmarkSolver::update_nodal_state() { model_.expand_state(u_, v_, a_, state_); }
 
 double NewmarkSolver::energy() const {
   return 0.5 * v_.dot(model_.mass() * v_) + 0.5 * u_.dot(model_.stiffness() * u_);

@@ -247,6 +247,7 @@ private:
     s.f64s(state_.velocity);
     s.f64s(state_.acceleration);
     s.f64s(std::vector<double>(prev_loads_.data(), prev_loads_.data() + prev_loads_.size()));
+    s.f64(wall_before_ + since(wall0_));  // the run's wall time so far, all launches together
     checkpoint::save(o_.out_dir, "coupler", w, s);
     checkpoint::commit(o_.out_dir, w);  // only now is window w the one to resume from
   }
@@ -266,6 +267,7 @@ private:
       const auto prev = r.f64s("previous_loads", static_cast<long>(n));
       prev_loads_ = Eigen::Map<const Eigen::VectorXd>(prev.data(), static_cast<Eigen::Index>(prev.size()));
     }
+    if (!r.at_end()) wall_before_ = r.f64("wall_time");  // absent before session 8
     r.finish();
     FSI_CHECK(same, "--resume: " << structure_name_ << " restored a state at window " << start_
                                  << " that differs from the coupler's checkpoint (files of "
@@ -451,7 +453,11 @@ private:
     if (!procs_.wait_all(60.0)) FSI_FAIL("participants did not exit within 60 s after Stop");
     FSI_CHECK(procs_.all_succeeded(), "a participant failed at the end: "
                                           << join(procs_.exit_report()));
-    summary_.complete(summary_path_, since(wall0_));
+    if (start_ > 0) {  // a resumed run: its cost is the launches' wall up to the checkpoint and this one
+      summary_.figures["resumed_at_window"] = static_cast<double>(start_);
+      summary_.figures["wall_time_this_launch_s"] = since(wall0_);
+    }
+    summary_.complete(summary_path_, wall_before_ + since(wall0_));
     std::cout << "[coupler] completed " << windows_ << " windows in " << summary_.wall_time_s
               << " s wall; results in " << o_.out_dir << std::endl;
   }
@@ -486,6 +492,7 @@ private:
   const Case& scene_;
   const CoupledRunOptions& o_;
   Clock::time_point wall0_ = Clock::now();
+  double wall_before_ = 0.0;  ///< wall time of earlier launches up to the resumed checkpoint [s]
   transport::Hub hub_;
   ProcessGroup procs_;
   RunSummary summary_;

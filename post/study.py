@@ -19,7 +19,9 @@ reference run:
 The reference is RUN_DIR (a results folder of the same case) or "finest": the variant with the
 smallest value of every varied key (l0, dt, k, tolerances: smaller is finer; a varied key with
 non-numeric values needs an explicit --reference). Runs already completed under OUT/runs/ with
-the same overrides are kept and not run again (a study resumes).
+the same overrides are kept and not run again (a study resumes); a run that was stopped after a
+checkpoint (--set time.checkpoint_interval=...) continues from it (`fsi-coupler launch --resume`),
+its wall time the launches' sum up to that checkpoint plus the last one.
 
 Writes OUT/study.csv, OUT/study.md (table; with three or more l0 values also the observed order
 of convergence and the grid-convergence index of each pressure probe's peak, Roache's GCI with
@@ -109,10 +111,26 @@ def as_number(v):
 
 # ---- running ---------------------------------------------------------------------------------
 
+# Keys that change how a run is kept, not what it computes (a resumed run is bitwise the same:
+# tests/coupled/check_restart.py).
+NEUTRAL_KEYS = {"time.checkpoint_interval"}
+
+
 def settings(overrides):
     """The effective KEY -> VALUE of a list of overrides (a later one wins, as in the launcher):
     `--set fluid.l0=0.005` and a varied fluid.l0 = 0.005 are the same run."""
-    return dict(kv.split("=", 1) for kv in overrides)
+    kv = dict(s.split("=", 1) for s in overrides)
+    return {k: v for k, v in kv.items() if k not in NEUTRAL_KEYS}
+
+
+def resumable(out, overrides):
+    """Whether OUT holds a stopped run of these overrides with a checkpoint to continue from."""
+    try:
+        with open(out + ".pending.json") as f:
+            same = settings(json.load(f)["overrides"]) == settings(overrides)
+        return same and os.path.exists(os.path.join(out, "checkpoint", "latest"))
+    except (OSError, ValueError, KeyError):
+        return False
 
 
 def completed(out, overrides):
@@ -142,11 +160,17 @@ def run_variant(case, out, overrides):
         with open(record_path) as f:
             rec = json.load(f) | {"reused": True}
         return rec | {"particles": rec.get("particles") or particle_count(out)}
-    cmd = [os.path.join(BIN, "fsi-coupler"), "launch", case, "--out", out]
-    for s in overrides:
-        cmd += ["--set", s]
+    resumed = resumable(out, overrides)
+    if resumed:
+        cmd = [os.path.join(BIN, "fsi-coupler"), "launch", "--resume", out]
+    else:
+        cmd = [os.path.join(BIN, "fsi-coupler"), "launch", case, "--out", out]
+        for s in overrides:
+            cmd += ["--set", s]
+        with open(out + ".pending.json", "w") as f:  # beside OUT: a new launch moves OUT aside
+            json.dump({"overrides": overrides}, f, indent=1)
     log = out + ".log"
-    with open(log, "w") as lf:
+    with open(log, "a" if resumed else "w") as lf:
         p = subprocess.Popen(cmd, cwd=ROOT, stdout=lf, stderr=subprocess.STDOUT)
         _, status, usage = os.wait4(p.pid, 0)  # this child's own peak RSS (largest process)
     rc = os.waitstatus_to_exitcode(status)
@@ -158,6 +182,8 @@ def run_variant(case, out, overrides):
            "simulated_time_s": s["simulated_time_s"],
            "particles": s.get("counts", {}).get("particles") or particle_count(out),
            "peak_rss_mb": usage.ru_maxrss / 1024.0}
+    if resumed:  # the wall time is the launches' sum (coupler summary); the memory this launch's
+        rec["resumed_at_window"] = s.get("figures", {}).get("resumed_at_window")
     with open(record_path, "w") as f:
         json.dump(rec, f, indent=1)
     return rec

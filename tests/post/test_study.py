@@ -13,6 +13,13 @@ convergence-order formula against closed-form values.
   structure.solver=modal,structure.modes=5; the modal run's S2 amplitude error against the base
   equals the one computed here from its structure.h5 (to 1e-12); --add without
   --one-at-a-time is refused with a message naming the option.
+- resume: a one-run study of cases/elastic-tank-hydrostatic (coupled, 0.1 s, a checkpoint every
+  0.02 s) killed (SIGKILL to the study and its launcher's processes) after its first checkpoint;
+  the same study again continues the run from that checkpoint (the coupler's "resuming at
+  window" in the run's log, resumed_at_window in its record) instead of starting over, and the
+  run's wall time is the launches' sum (> this launch's own); the same study with another
+  time.checkpoint_interval keeps the run (the key changes how a run is kept, not what it
+  computes).
 - impact figures: a pressure history with one spike per 1 s period, against the same spikes 10 %
   higher and 0.01 s later: impacts = 0.10 and impact_time_s = 0.01 (to 1e-12 / 1e-9).
 - observed_order(): f = 1 + 0.5 h^2 on h = 1, 2, 4 gives p = 2 and GCI = 1.25 * 1 / 3 (Roache
@@ -21,9 +28,12 @@ convergence-order formula against closed-form values.
 
 import argparse
 import csv
+import json
 import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import h5py
@@ -117,7 +127,41 @@ def main():
                        capture_output=True, text=True)
     check(r.returncode != 0 and "--add needs --one-at-a-time" in r.stderr, f"--add alone refused ({r.stderr.strip()})",
           failures)
+    resume_study(a.work / "study-resume", failures)
     return 1 if failures else 0
+
+
+def resume_study(out, failures):
+    """A study run killed after its first checkpoint continues from it the next time."""
+    def cmd(interval):
+        return ["/usr/bin/python3", str(ROOT / "post" / "study.py"), str(ROOT / "cases" / "elastic-tank-hydrostatic"),
+                "--vary", "coupling.k=1", "--set", "time.end=0.1", "--set", "time.output_interval=0.01",
+                "--set", f"time.checkpoint_interval={interval}", "--set", "fluid.threads=1", "--out", str(out)]
+    run = out / "runs" / "coupling.k=1"
+    p = subprocess.Popen(cmd(0.02), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.monotonic() + 300
+    while not (run / "checkpoint" / "latest").exists() and p.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    first = p.poll() is None and (run / "checkpoint" / "latest").exists()
+    try:
+        os.killpg(p.pid, signal.SIGKILL)
+    except ProcessLookupError:  # it finished before a checkpoint was seen: "first" is False
+        pass
+    p.wait()
+    time.sleep(0.5)  # the participants are in the same session: gone with it
+    check(first and not (run / "study-run.json").exists(), "the first invocation killed after a checkpoint", failures)
+    r = subprocess.run(cmd(0.02), capture_output=True, text=True)
+    log = (out / "runs" / "coupling.k=1.log").read_text()
+    rec = json.loads((run / "study-run.json").read_text()) if (run / "study-run.json").exists() else {}
+    summary = json.loads((run / "summary.json").read_text()) if (run / "summary.json").exists() else {}
+    this_launch = summary.get("figures", {}).get("wall_time_this_launch_s", float("inf"))
+    check(r.returncode == 0 and "resuming at window" in log and (rec.get("resumed_at_window") or 0) > 0,
+          f"the second invocation resumes the run (at window {rec.get('resumed_at_window')})", failures)
+    check(rec.get("wall_time_s", 0.0) > this_launch,
+          f"its wall time {rec.get('wall_time_s')} s is the launches' sum (> this launch's {this_launch} s)", failures)
+    r = subprocess.run(cmd(0.05), capture_output=True, text=True)
+    check(r.returncode == 0 and "kept from before" in r.stdout,
+          "another time.checkpoint_interval keeps the run", failures)
 
 
 if __name__ == "__main__":

@@ -53,6 +53,7 @@ int run_scene(const std::string& case_path, const std::string& out_dir,
     opt.record_probes = false;
     solver = std::make_unique<fsi::fluid::MpsSolver>(scene, opt);
     long start = 0;
+    double wall_before = 0.0;  // wall time of earlier launches up to the resumed checkpoint [s]
     if (resume) {
       const auto latest = fsi::checkpoint::latest(out_dir);
       FSI_CHECK(latest, "--resume " << out_dir << ": the run has no complete checkpoint ("
@@ -61,6 +62,7 @@ int run_scene(const std::string& case_path, const std::string& out_dir,
       const std::string saved = fsi::checkpoint::load(out_dir, "fluid", *latest);
       fsi::protocol::Reader r(saved, "fluid checkpoint");
       solver->restore_state(r);
+      if (!r.at_end()) wall_before = r.f64("wall_time");  // absent before session 8
       r.finish();
       FSI_CHECK(solver->step_index() == static_cast<long>(*latest),
                 "fluid checkpoint " << *latest << " holds step " << solver->step_index());
@@ -107,6 +109,7 @@ int run_scene(const std::string& case_path, const std::string& out_dir,
         out.file().flush();  // everything up to this step is on disk before the state is
         fsi::protocol::Writer state;
         solver->save_state(state);
+        state.f64(wall_before + since(wall0));  // the run's wall time so far, all launches together
         fsi::checkpoint::save(out_dir, "fluid", static_cast<std::uint64_t>(n), state);
         fsi::checkpoint::commit(out_dir, static_cast<std::uint64_t>(n));
       }
@@ -130,7 +133,8 @@ int run_scene(const std::string& case_path, const std::string& out_dir,
         1e6 * solver->timers().total() / (run_steps * solver->particles().size());
     summary.steps = steps;
     summary.simulated_time_s = solver->time();
-    summary.complete(summary_path, since(wall0));
+    if (start > 0) summary.figures["wall_time_this_launch_s"] = since(wall0);
+    summary.complete(summary_path, wall_before + since(wall0));  // a resumed run: all launches
     spdlog::info("completed in {:.2f} s wall; results in {}", summary.wall_time_s, out_dir);
     return 0;
   } catch (const std::exception& e) {

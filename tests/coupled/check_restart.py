@@ -17,12 +17,15 @@ to 0.1 s (500 windows of k = 1) with a checkpoint every 0.02 s (100 windows):
   4. the same for a fluid-alone run (`cases/rigid-tank-roll` at l0 = 0.01 m, 0.1 s, a checkpoint
      every 0.02 s: fsi-fluid alone, the launcher having become it): kill -9, --resume, fluid.h5
      bitwise equal to the uninterrupted run's (rolling walls, probes, energies, wall work).
+  5. every resumed run's summary.json gives as its wall time the launches' sum (the time to the
+     checkpoint, kept in it, plus the resumed launch), more than the resumed launch's own.
 Acceptance of issue 7: "A resumed run matches the uninterrupted run: probe histories identical
 to the last bit at the same thread count (a test asserts it after a kill -9 of each process in
 turn)."
 """
 
 import argparse
+import json
 import os
 import shutil
 import signal
@@ -110,6 +113,13 @@ def kill_and_resume(bin_dir, case, out, victim, sets=SETS, files=("fluid.h5", "s
     return rc, resumed_at, r.stdout
 
 
+def wall_is_sum(out):
+    """The resumed run's wall_time_s includes the launch before the kill (issue 5's cost figures)."""
+    s = json.loads((out / "summary.json").read_text())
+    this = s.get("figures", {}).get("wall_time_this_launch_s")
+    return this is not None and s["wall_time_s"] > this, f"wall {s['wall_time_s']:.3f} s, this launch {this} s"
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--bin", required=True, type=Path)
@@ -127,6 +137,9 @@ def main():
         rc, at, log = kill_and_resume(a.bin, case, out, victim)
         resumed = [line for line in log.splitlines() if "resuming at window" in line]
         bad = differences(full, out)
+        summed, walls = wall_is_sum(out)
+        if not summed:
+            bad.append(f"summary.json wall time is not the launches' sum ({walls})")
         failed += bool(bad)
         print(f"{'FAIL' if bad else 'ok  '}  {victim} killed (launcher exit {rc}), "
               f"{resumed[0].strip() if resumed else 'no resume line'}; "
@@ -140,6 +153,9 @@ def main():
     out = a.work / "fluid-killed"
     rc, at, log = kill_and_resume(a.bin, roll, out, "fsi-fluid", sets, ("fluid.h5",))
     bad = differences(full, out, ("fluid.h5",))
+    summed, walls = wall_is_sum(out)
+    if not summed:
+        bad.append(f"summary.json wall time is not the launches' sum ({walls})")
     resumed = "resumed at step" in log or "resumed_at_step" in (out / "summary.json").read_text()
     failed += bool(bad) or not resumed or rc == 0
     print(f"{'FAIL' if bad or not resumed or rc == 0 else 'ok  '}  fsi-fluid alone killed (exit {rc}), resumed from "

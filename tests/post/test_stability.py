@@ -12,10 +12,15 @@
   the linear beam-fem it diverged at 0.057 s); post/stability.py, on what was written, fails it on
   the energy made at the interface (the gate's work on the water and the water's work on the
   gate both growing: the added-mass instability).
+- the density check can fail: copies of the short dam break's fluid.h5 with its fluid, in the
+  snapshot at t = 0.05 s (the column still standing), squeezed by 0.92 about its centroid (n ~ 1/0.92^2 = 1.18 n0 > 1.15) or spread
+  by 1.12 (n ~ 0.80 n0 for the whole bulk, where at most 0.1 % may be below 0.85) fail it; the
+  untouched run passes it (above).
 """
 
 import argparse
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -43,6 +48,28 @@ def stability(out):
                           capture_output=True, text=True)
 
 
+def density_can_fail(run_dir, work, failures):
+    """Tampered copies of a passing run: the fluid squeezed or spread in its last snapshot."""
+    import h5py
+    import numpy as np
+    for label, scale in (("squeezed", 0.92), ("spread", 1.12)):
+        out = work / f"stability-dam-break-{label}"
+        shutil.rmtree(out, ignore_errors=True)
+        shutil.copytree(run_dir, out)
+        with h5py.File(out / "fluid.h5", "r+") as f:
+            x = f["snapshots/positions"]
+            k = int(np.argmin(abs(f["snapshots/time"][()] - 0.05)))  # the column still standing
+            fl = f["snapshots/kind"][k].ravel() == 0
+            xk = x[k]
+            c = xk[fl, :2].mean(axis=0)
+            xk[fl, :2] = c + scale * (xk[fl, :2] - c)
+            x[k] = xk
+        s = stability(out)
+        line = next((ln for ln in s.stdout.splitlines() if "density" in ln), "no density line")
+        check(s.returncode == 1 and line.startswith("FAIL density"),
+              f"the fluid {label} by {scale}: {line}", failures)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--work", required=True, type=Path)
@@ -56,6 +83,8 @@ def main():
         s = stability(out)
         print(s.stdout, end="")
         check(s.returncode == 0, f"{case} passes post/stability.py", failures)
+
+    density_can_fail(a.work / "stability-dam-break", a.work, failures)
 
     out = a.work / "stability-light-gate-weak"
     r = run("rubber-gate", out, ["coupling.scheme=weak", "beam.0.density=100", "time.end=0.1"])

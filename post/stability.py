@@ -30,6 +30,14 @@ Reads fluid.h5 (and structure.h5 / coupling.h5 of a coupled run) and checks at e
                walls (fluid.h5 /probes/energy/wall_work), plus ENERGY_MARGIN of the energy
                available (initial potential energy above the fluid spread flat over the tank floor,
                plus the largest wall work)
+  wall work    rigid rolls (motion.kind = roll, no elastic wall): the fluid's wall_work, summed from
+               the wall particles' pressures, equals the work of the walls' torque on the fluid
+               from its angular-momentum balance about the pivot, W = int (dL/dt - T_g) omega dt
+               (L = sum m x cross v, T_g the torque of gravity, omega the prescribed roll rate;
+               by parts [L omega] - int L domega/dt dt - int T_g omega dt, from the snapshots), to
+               WORK_RTOL of the largest |wall_work|: an independent check of the energy budget's
+               input (session 8: 1.3 % apart at 2 s in the paper's rigid tank, l0 = 0.005 and
+               0.004 m)
   structure    the beams' energy at most the work the fluid did on them (coupling.h5), plus
                ENERGY_MARGIN of its largest value (Rayleigh damping only removes energy); not
                checked with structure.gravity on
@@ -58,6 +66,7 @@ DENSITY_FLOOR = 0.80      # no interior particle below: the solver's splash thre
 DENSITY_OUTLIERS = 1e-3   # the fraction of interior particles allowed below DENSITY_BOUNDS[0]
 ENERGY_MARGIN = 0.05
 FORCE_RTOL = 1e-9
+WORK_RTOL = 0.05
 FLUID, WALL, DUMMY = 0, 1, 2
 
 
@@ -150,6 +159,10 @@ def check_fluid(run, rep):
                  "density": (math.inf, -math.inf), "density_low": (0.0, 0, 0, None)}
         where = {}
         count0 = None
+        pivot = np.array(json.loads(str(attr(f, "motion.pivot", "[0, 0]")))[:2], dtype=float)
+        motion = {k: float(attr(f, f"motion.{k}", 0.0)) for k in ("amplitude_deg", "omega", "ramp", "duration")}
+        rigid = not os.path.exists(os.path.join(run, "coupling.h5"))
+        ang = []  # per snapshot: (sum x cross v, sum x) of the fluid about the pivot
         for s in range(len(times)):
             t = round(float(times[s]), 6)
             x = snaps["positions"][s][:, :2]
@@ -163,6 +176,8 @@ def check_fluid(run, rep):
             fl, bd = kind == FLUID, kind != FLUID
             xf, xb = x[fl], x[bd]
             nf = int(fl.sum())
+            rel = xf - pivot
+            ang.append((float((rel[:, 0] * v[fl, 1] - rel[:, 1] * v[fl, 0]).sum()), float(rel[:, 0].sum())))
             count0 = nf if count0 is None else count0
             if nf != count0 and worst["count"] == 0:
                 worst["count"], where["count"] = nf - count0, t
@@ -235,6 +250,8 @@ def check_fluid(run, rep):
         if not np.isfinite(work).all():
             print("skip fluid energy: fluid.h5 has no wall work for every output (written by an older build)")
             return et, work, moving
+        if moving and rigid and str(attr(f, "motion.kind", "none")) == "roll" and len(ang) == len(times):
+            check_wall_work(rep, times, np.array(ang) * rho * l0 * l0, et, work, motion)
         avail = max(pot[0] - pot_flat, 0.0) + max(float(work.max()), 0.0)
         excess = (kin + pot - (kin[0] + pot[0])) - work
         i = int(np.argmax(excess))
@@ -242,6 +259,43 @@ def check_fluid(run, rep):
                   f"largest gain over the wall work {excess[i]:.4g} J/m at t = {et[i]:.3f} s, "
                   f"allowed {ENERGY_MARGIN} x {avail:.4g} J/m available")
     return et, work, moving
+
+
+def roll_rate(t, m):
+    """The prescribed roll rate [rad/s] of fluid/motion.cpp (sine with its cosine ramp up and down)."""
+    amp, w, ramp, dur = math.radians(m["amplitude_deg"]), m["omega"], m["ramp"], m["duration"]
+    f, df = np.ones_like(t), np.zeros_like(t)
+    if ramp > 0:
+        up = t < ramp
+        f[up] = 0.5 * (1 - np.cos(np.pi * t[up] / ramp))
+        df[up] = 0.5 * np.pi / ramp * np.sin(np.pi * t[up] / ramp)
+        if dur > 0:
+            down = (t > dur - ramp) & (t < dur)
+            f[down] = 0.5 * (1 - np.cos(np.pi * (dur - t[down]) / ramp))
+            df[down] = -0.5 * np.pi / ramp * np.sin(np.pi * (dur - t[down]) / ramp)
+    if dur > 0:
+        f[t >= dur], df[t >= dur] = 0.0, 0.0
+    return amp * (df * np.sin(w * t) + f * w * np.cos(w * t))
+
+
+def check_wall_work(rep, times, ang, et, work, motion, g=9.81):
+    """wall_work against the angular-momentum balance of the fluid (see the docstring)."""
+    L, torque = ang[:, 0], -g * ang[:, 1]  # T_g = sum m (x - pivot) cross (0, -g) = -g sum m (x - x_p)
+    tf = np.linspace(times[0], times[-1], 40 * len(times) + 1)
+    om = roll_rate(tf, motion)
+    alpha = np.gradient(om, tf)
+    Lf, Tf = np.interp(tf, times, L), np.interp(tf, times, torque)
+    def cum(y):
+        return np.concatenate([[0.0], np.cumsum(0.5 * (y[1:] + y[:-1]) * np.diff(tf))])
+    W = Lf * om - Lf[0] * om[0] - cum(Lf * alpha) - cum(Tf * om)
+    W_s = np.interp(times, tf, W)
+    ww = np.interp(times, et, work)
+    gap = np.abs(ww - W_s)
+    i = int(np.argmax(gap))
+    scale = WORK_RTOL * max(float(np.abs(ww).max()), 1e-12)
+    rep.check("wall work", gap[i] <= scale,
+              f"wall_work and the angular-momentum balance at most {gap[i]:.4g} J/m apart (t = {times[i]:.3f} s: "
+              f"{ww[i]:.4g} and {W_s[i]:.4g} J/m), allowed {WORK_RTOL} x {scale / WORK_RTOL:.4g} J/m")
 
 
 def check_structure(run, rep, wall):

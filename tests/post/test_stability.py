@@ -12,6 +12,9 @@
   the linear beam-fem it diverged at 0.057 s); post/stability.py, on what was written, fails it on
   the energy made at the interface (the gate's work on the water and the water's work on the
   gate both growing: the added-mass instability).
+- the paper's rigid tank rolled at l0 = 0.01 m for 0.6 s passes every check, the wall work's
+  agreement with the fluid's angular-momentum balance among them; a copy whose wall_work is
+  scaled by 1.2 fails that check.
 - the density check can fail: copies of the short dam break's fluid.h5 with its fluid, in the
   snapshot at t = 0.05 s (the column still standing), squeezed by 0.92 about its centroid (n ~ 1/0.92^2 = 1.18 n0 > 1.15) or spread
   by 1.12 (n ~ 0.80 n0 for the whole bulk, where at most 0.1 % may be below 0.85) fail it; the
@@ -48,6 +51,19 @@ def stability(out):
                           capture_output=True, text=True)
 
 
+def wall_work_can_fail(run_dir, out, failures):
+    """A copy of a passing roll whose wall work is 20 % too large."""
+    import h5py
+    shutil.rmtree(out, ignore_errors=True)
+    shutil.copytree(run_dir, out)
+    with h5py.File(out / "fluid.h5", "r+") as f:
+        w = f["probes/energy/wall_work"]
+        w[...] = 1.2 * w[()]
+    s = stability(out)
+    line = next((ln for ln in s.stdout.splitlines() if "wall work" in ln), "no wall work line")
+    check(s.returncode == 1 and line.startswith("FAIL wall work"), f"wall_work x 1.2: {line}", failures)
+
+
 def density_can_fail(run_dir, work, failures):
     """Tampered copies of a passing run: the fluid squeezed or spread in its last snapshot."""
     import h5py
@@ -76,7 +92,9 @@ def main():
     a = ap.parse_args()
     failures = []
     for case, sets in [("dam-break", ["fluid.l0=0.01", "time.end=0.5"]),
-                       ("rubber-gate", ["time.end=0.06"])]:
+                       ("rubber-gate", ["time.end=0.06"]),
+                       ("rigid-tank-roll", ["fluid.l0=0.01", "fluid.threads=1", "time.end=0.6",
+                                            "time.output_interval=0.02"])]:
         out = a.work / f"stability-{case}"
         r = run(case, out, sets)
         check(r.returncode == 0, f"{case} completes ({r.stderr.strip()[-200:]})", failures)
@@ -85,6 +103,7 @@ def main():
         check(s.returncode == 0, f"{case} passes post/stability.py", failures)
 
     density_can_fail(a.work / "stability-dam-break", a.work, failures)
+    wall_work_can_fail(a.work / "stability-rigid-tank-roll", a.work / "stability-roll-work-1.2", failures)
 
     out = a.work / "stability-light-gate-weak"
     r = run("rubber-gate", out, ["coupling.scheme=weak", "beam.0.density=100", "time.end=0.1"])

@@ -6,7 +6,9 @@ What accuracy costs in time: runs every combination of the --vary values (the gr
 --one-at-a-time a base (the first value of every --vary) and each other value of one key with
 the rest at the base, plus each --add variant (the base with those overrides, e.g. `--add
 structure.solver=modal structure.modes=5`, for settings that go together); records
-each run's wall time, steps, particles and peak memory, and measures its accuracy against a
+each run's wall time, steps, particles, peak memory and the machine's mean load while it ran
+(1-minute load average sampled every 30 s: about 1 for a run alone, more when it shared the
+cores, so its wall time is then not its cost), and measures its accuracy against a
 reference run:
   - every pressure probe (fluid.h5 /probes/<name>/pressure): relative L2 error of the history
     (interpolated onto the reference's times over the common span), relative error of the peak,
@@ -38,6 +40,7 @@ import math
 import os
 import subprocess
 import sys
+import threading
 import tomllib
 from concurrent.futures import ThreadPoolExecutor
 
@@ -170,9 +173,17 @@ def run_variant(case, out, overrides):
         with open(out + ".pending.json", "w") as f:  # beside OUT: a new launch moves OUT aside
             json.dump({"overrides": overrides}, f, indent=1)
     log = out + ".log"
+    loads, done = [], threading.Event()
+
+    def sample_load():  # the machine's load while the run goes: ~1 alone, more when shared
+        while not done.wait(30.0):
+            loads.append(os.getloadavg()[0])
+    sampler = threading.Thread(target=sample_load, daemon=True)
     with open(log, "a" if resumed else "w") as lf:
         p = subprocess.Popen(cmd, cwd=ROOT, stdout=lf, stderr=subprocess.STDOUT)
+        sampler.start()
         _, status, usage = os.wait4(p.pid, 0)  # this child's own peak RSS (largest process)
+        done.set()
     rc = os.waitstatus_to_exitcode(status)
     if rc != 0:
         return {"overrides": overrides, "failed": f"exit {rc} (log: {log})"}
@@ -181,7 +192,8 @@ def run_variant(case, out, overrides):
     rec = {"overrides": overrides, "wall_time_s": s["wall_time_s"], "steps": s["steps"],
            "simulated_time_s": s["simulated_time_s"],
            "particles": s.get("counts", {}).get("particles") or particle_count(out),
-           "peak_rss_mb": usage.ru_maxrss / 1024.0}
+           "peak_rss_mb": usage.ru_maxrss / 1024.0,
+           "load_mean": round(sum(loads) / len(loads), 2) if loads else None}
     if resumed:  # the wall time is the launches' sum (coupler summary); the memory this launch's
         rec["resumed_at_window"] = s.get("figures", {}).get("resumed_at_window")
     with open(record_path, "w") as f:
@@ -409,6 +421,7 @@ def main():
         else:
             row |= {"status": "completed", "wall_time_s": rec["wall_time_s"], "steps": rec["steps"],
                     "particles": rec.get("particles"), "peak_rss_mb": round(rec["peak_rss_mb"], 1),
+                    "load_mean": rec.get("load_mean"),
                     "wall_per_simulated_s": rec["wall_time_s"] / rec["simulated_time_s"]}
             row |= errors(probes(d), ref, period)
             if base_probes:  # the varied setting's own effect, at the base's other settings
@@ -418,7 +431,7 @@ def main():
     varied = {k for k, _ in grid}
     metrics = sorted({k for r in rows for k in r if k not in varied and k.split(".", 1)[0] in ref})
     head = ["variant"] + [k for k, _ in grid] + ["status", "wall_time_s", "wall_per_simulated_s", "steps",
-                                                 "particles", "peak_rss_mb"] + metrics
+                                                 "particles", "peak_rss_mb", "load_mean"] + metrics
     with open(os.path.join(out, "study.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=head, extrasaction="ignore")
         w.writeheader()

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # fsi — the one entry point: set-up (Debian packages, CMake build) and the subcommands.
 #   ./fsi run [CASE_DIR] [--out DIR] [--set KEY=VALUE]...   run a scene (default: see DEFAULT_CASE)
-#   ./fsi run --resume RESULTS_DIR                           continue a coupled run from its checkpoint
+#   ./fsi run --resume RESULTS_DIR [--set time.end=T]        continue a run from its checkpoint (or extend it to T)
 #   ./fsi test [--sanitize]                                  build and run the test suite (ctest)
 #   ./fsi plot RESULTS_DIR                                   redraw the plots of a run
 set -euo pipefail
@@ -26,7 +26,7 @@ usage() {
   cat <<USAGE
 usage: ./fsi <command> [options]
   run [CASE_DIR] [--out DIR] [--set KEY=VALUE]...  run a scene (default: $DEFAULT_CASE previewed at l0 = 0.01 m to 1.8 s)
-  run --resume RESULTS_DIR                         continue a coupled run from its latest checkpoint
+  run --resume RESULTS_DIR [--set time.end=T]      continue a run from its latest checkpoint; with time.end, extend it
   test [--sanitize]                                build and run the test suite
   plot RESULTS_DIR                                 redraw the plots of a run
   bench [fluid|structure|coupling|all] [options]   speed figures (medians, with the machine)
@@ -87,10 +87,19 @@ case "$cmd" in
     while [[ $# -gt 0 ]]; do
       case "$1" in
         --resume)
-          [[ $# -eq 2 ]] || die "run --resume needs exactly one RESULTS_DIR (the case and --set come from its launch.toml)"
+          [[ $# -ge 2 ]] || die "run --resume needs a RESULTS_DIR (the case and --set come from its launch.toml)"
+          dir="$2"; shift 2
+          extend=()
+          while [[ $# -gt 0 ]]; do
+            case "$1" in
+              --set) [[ $# -ge 2 ]] || die "--set needs KEY=VALUE"; extend+=(--set "$2"); shift 2 ;;
+              --set=*) extend+=(--set "${1#--set=}"); shift ;;
+              *) die "run --resume RESULTS_DIR takes only --set time.end=T (to extend the run), not '$1'" ;;
+            esac
+          done
           rc=0
-          "$ROOT/build/bin/fsi-coupler" launch --resume "$2" || rc=$?
-          [[ -f "$2/summary.json" ]] && { "$PY" "$ROOT/post/plot.py" "$2" || echo "fsi: plotting failed (results are intact in $2)" >&2; }
+          "$ROOT/build/bin/fsi-coupler" launch --resume "$dir" "${extend[@]}" || rc=$?
+          [[ -f "$dir/summary.json" ]] && { "$PY" "$ROOT/post/plot.py" "$dir" || echo "fsi: plotting failed (results are intact in $dir)" >&2; }
           exit $rc ;;
         --out) [[ $# -ge 2 ]] || die "--out needs a folder"; out="$2"; shift 2 ;;
         --out=*) out="${1#--out=}"; shift ;;

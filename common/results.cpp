@@ -166,6 +166,9 @@ ResultsFile::ResultsFile(const std::string& path, const Case& scene, const std::
     a.read(a.getStrType(), was);
     FSI_CHECK(was == role, "cannot resume " << path << ": written by the " << was << ", not the "
                                             << role);
+    // The resolved case as it now is: a resume may extend the run (a later time.end).
+    string_attr(root, "case", scene.resolved_toml);
+    if (!scene.resolved_toml.empty()) flatten_case(root, toml::parse(scene.resolved_toml), "");
   } catch (const H5::Exception& e) {
     FSI_FAIL("cannot open results file " << path << " to resume: " << e.getDetailMsg()
                                          << " (was the results folder moved or cleaned?)");

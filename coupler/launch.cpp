@@ -1,5 +1,7 @@
 #include "coupler/launch.hpp"
 
+#include "common/checkpoint.hpp"
+
 #include "common/case_reader.hpp"
 #include "common/error.hpp"
 #include "common/summary.hpp"
@@ -150,16 +152,33 @@ LaunchOptions read_launch_record(const std::string& dir) {
 
 int launch(const LaunchOptions& given) {
   const bool resume = !given.resume_dir.empty();
-  const LaunchOptions o = resume ? read_launch_record(given.resume_dir) : given;
+  const LaunchOptions recorded = resume ? read_launch_record(given.resume_dir) : given;
+  LaunchOptions o = recorded;
+  // A resume may extend the run (--set time.end=LATER) or change its checkpoint interval; any
+  // other key would change what was computed before the checkpoint.
+  const Case as_run = read_case(recorded.case_path, recorded.overrides);
+  const double end_before = as_run.time.end_s;
+  if (resume)
+    for (const auto& s : given.overrides) {
+      const std::string key = s.substr(0, s.find('='));
+      FSI_CHECK(key == "time.end" || key == "time.checkpoint_interval",
+                "--resume " << o.out_dir << " --set " << s << ": a resumed run takes only time.end (to "
+                            << "extend it) and time.checkpoint_interval; " << key
+                            << " would change what it computed before its checkpoint: start a new run");
+      o.overrides.push_back(s);
+    }
   const Case scene = read_case(o.case_path, o.overrides);
   if (resume) {
+    FSI_CHECK(scene.time.end_s >= end_before,
+              "--resume " << o.out_dir << ": time.end = " << scene.time.end_s << " s is before the run's "
+                          << end_before << " s; a resume can extend a run, not shorten it");
     FSI_CHECK(scene.coupled() || scene.has_fluid(),
               "--resume " << o.out_dir << ": checkpoints are kept by coupled and fluid runs only, and "
                           << scene.file << " is a structure alone (it runs in seconds: start it again)");
     std::string diff;
     try {
       diff = first_difference(toml::parse(read_text(fs::path(o.out_dir) / "case.resolved.toml")),
-                              toml::parse(scene.resolved_toml), "");
+                              toml::parse(as_run.resolved_toml), "");
     } catch (const toml::parse_error& e) {
       FSI_FAIL("--resume " << o.out_dir << ": case.resolved.toml: " << e.description());
     }
@@ -174,6 +193,14 @@ int launch(const LaunchOptions& given) {
   FSI_CHECK(!processes.empty(), o.case_path << ": the scene declares neither fluid "
                                                "([[fluid_block]]) nor elastic beams ([[beam]]); "
                                                "there is nothing to simulate");
+  if (resume && !given.overrides.empty()) {  // extended: the folder describes the run as it now is
+    FSI_CHECK(checkpoint::latest(o.out_dir), "--resume " << o.out_dir << ": the run has no complete "
+                                                          << "checkpoint (it ran without time.checkpoint_interval)"
+                                                          << "; start a new run");
+    std::ofstream(fs::path(o.out_dir) / "case.resolved.toml") << resolved_text(scene, o.overrides);
+    write_launch_record(o);
+    std::cout << "[launch] extended: time.end = " << scene.time.end_s << " s (was " << end_before << " s)\n";
+  }
   if (!resume) {
     const std::string moved = prepare_results_dir(o.out_dir);
     if (!moved.empty()) std::cout << "[launch] previous results moved to " << moved << "\n";

@@ -15,8 +15,8 @@ int main(int argc, char** argv) {
   auto* o = launch->add_option("--out", opt.out_dir, "results folder");
   launch->add_option("--set", opt.overrides, "override a case key: KEY=VALUE")->take_all();
   auto* r = launch->add_option("--resume", opt.resume_dir,
-                               "continue the coupled run in this results folder from its latest "
-                               "checkpoint (time.checkpoint_interval)");
+                               "continue the run in this results folder from its latest checkpoint "
+                               "(time.checkpoint_interval); with --set time.end=T, extend it to T");
   r->excludes(c)->excludes(o);
   launch->callback([&] {
     if (opt.resume_dir.empty() && (opt.case_path.empty() || opt.out_dir.empty()))

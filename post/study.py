@@ -48,6 +48,7 @@ import h5py
 import numpy as np
 
 from bench import machine  # post/bench.py: CPU, cores, memory, kernel
+import runs  # post/runs.py: keep, continue or start a long run
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BIN = os.path.join(ROOT, "build", "bin")
@@ -114,35 +115,13 @@ def as_number(v):
 
 # ---- running ---------------------------------------------------------------------------------
 
-# Keys that change how a run is kept, not what it computes (a resumed run is bitwise the same:
-# tests/coupled/check_restart.py).
-NEUTRAL_KEYS = {"time.checkpoint_interval"}
-
-
-def settings(overrides):
-    """The effective KEY -> VALUE of a list of overrides (a later one wins, as in the launcher):
-    `--set fluid.l0=0.005` and a varied fluid.l0 = 0.005 are the same run."""
-    kv = dict(s.split("=", 1) for s in overrides)
-    return {k: v for k, v in kv.items() if k not in NEUTRAL_KEYS}
-
-
-def resumable(out, overrides):
-    """Whether OUT holds a stopped run of these overrides with a checkpoint to continue from."""
-    try:
-        with open(out + ".pending.json") as f:
-            same = settings(json.load(f)["overrides"]) == settings(overrides)
-        return same and os.path.exists(os.path.join(out, "checkpoint", "latest"))
-    except (OSError, ValueError, KeyError):
-        return False
-
-
 def completed(out, overrides):
     try:
         with open(os.path.join(out, "summary.json")) as f:
             if json.load(f).get("status") != "completed":
                 return False
         with open(os.path.join(out, "study-run.json")) as f:
-            return settings(json.load(f)["overrides"]) == settings(overrides)
+            return runs.settings(json.load(f)["overrides"]) == runs.settings(overrides)
     except (OSError, ValueError, KeyError):
         return False
 
@@ -163,15 +142,7 @@ def run_variant(case, out, overrides):
         with open(record_path) as f:
             rec = json.load(f) | {"reused": True}
         return rec | {"particles": rec.get("particles") or particle_count(out)}
-    resumed = resumable(out, overrides)
-    if resumed:
-        cmd = [os.path.join(BIN, "fsi-coupler"), "launch", "--resume", out]
-    else:
-        cmd = [os.path.join(BIN, "fsi-coupler"), "launch", case, "--out", out]
-        for s in overrides:
-            cmd += ["--set", s]
-        with open(out + ".pending.json", "w") as f:  # beside OUT: a new launch moves OUT aside
-            json.dump({"overrides": overrides}, f, indent=1)
+    cmd, resumed = runs.command(BIN, case, out, overrides)
     log = out + ".log"
     loads, done = [], threading.Event()
 

@@ -17,6 +17,8 @@ import sys
 import h5py
 import numpy as np
 
+import runs  # post/runs.py: keep, continue or start a long run
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BIN = os.path.join(ROOT, "build", "bin")
 G = 9.81
@@ -29,10 +31,19 @@ def check(name, ok, detail):
         failures.append(name)
 
 
-def launch(case, out, sets=()):
-    cmd = [os.path.join(BIN, "fsi-coupler"), "launch", case, "--out", out]
-    for s in sets:
-        cmd += ["--set", s]
+def launch(case, out, sets=(), keep=False):
+    """Runs a case into OUT through the launcher and plots it. keep: a run already completed with
+    these settings is kept and a stopped one continues from its checkpoint (post/runs.py), for
+    the runs that take longer than a session (give them time.checkpoint_interval)."""
+    if keep and runs.completed(out, case, sets):
+        print(f"[validate] {out}: completed before with the same settings, kept", flush=True)
+        return 0
+    if keep:
+        cmd, _ = runs.command(BIN, case, out, sets)
+    else:
+        cmd = [os.path.join(BIN, "fsi-coupler"), "launch", case, "--out", out]
+        for s in sets:
+            cmd += ["--set", s]
     print(f"[validate] {' '.join(cmd[1:])}", flush=True)
     p = subprocess.run(cmd, cwd=ROOT)
     subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "post", "plot.py"), out],
@@ -183,7 +194,8 @@ def coupling(args):
 def coupling_roll(args):
     """The paper's ten roll periods of the elastic tank at l0 = 0.004 m (hours on 2 cores)."""
     out = os.path.join(args.out, "elastic-tank-roll")
-    if launch("cases/elastic-tank-roll", out, ["time.end=11.68", "time.output_interval=0.05"]) != 0:
+    if launch("cases/elastic-tank-roll", out, ["time.end=11.68", "time.output_interval=0.05",
+                                               "time.checkpoint_interval=0.1"], keep=True) != 0:
         check("coupling elastic roll", False, "the run failed")
         return
     rc = subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "post", "elastic_roll.py"), out]).returncode
@@ -192,13 +204,13 @@ def coupling_roll(args):
 
 def gate(args):
     """Rubber gate (Antoci et al. 2007): weak and implicit coupling, the real gate and a light one."""
-    runs = []
+    gate_runs = []
     for rho in (1100, 300):
         for scheme in ("weak", "implicit"):
             out = os.path.join(args.out, f"gate-{scheme}-rho{rho}")
             rc = launch("cases/rubber-gate", out, [f"coupling.scheme={scheme}", f"beam.0.density={rho}"])
-            runs.append((scheme, rho, out, rc))
-    for scheme, rho, out, rc in runs:
+            gate_runs.append((scheme, rho, out, rc))
+    for scheme, rho, out, rc in gate_runs:
         # the weak scheme on the light gate (added-mass ratio 53 > 50) is unstable: with the
         # linear beam it diverged; with the co-rotational one it completes but makes energy at
         # the interface, which post/stability.py reports
@@ -211,7 +223,7 @@ def gate(args):
               f"exit {rc}, interface energy {'made' if made else 'balanced'}; expected "
               f"{'divergence or energy made at the interface' if unstable else 'to complete, balanced'}")
     peaks = {}
-    for scheme, rho, out, rc in runs:
+    for scheme, rho, out, rc in gate_runs:
         if rc == 0:
             with h5py.File(os.path.join(out, "structure.h5"), "r") as f:
                 peaks[(scheme, rho)] = float(f["probes/tip/displacement"][()].max())
@@ -221,7 +233,7 @@ def gate(args):
               f"peak tip dx {1e3 * a:.1f} / {1e3 * b:.1f} mm, within 5 %")
     subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "post", "rubber_gate.py"), "--png",
                     os.path.join(args.out, "gate-tip.png")] +
-                   [f"{out}={scheme}, rubber {rho} kg/m3" for scheme, rho, out, rc in runs], cwd=ROOT)
+                   [f"{out}={scheme}, rubber {rho} kg/m3" for scheme, rho, out, rc in gate_runs], cwd=ROOT)
 
 
 # The hard cases of issue 6: (label, case, --set overrides). Hours on 2 cores in all.
@@ -238,10 +250,11 @@ STABILITY_SUITE = [
 
 
 def stability(args):
-    """Every scene of STABILITY_SUITE run to its end and checked by post/stability.py."""
+    """Every scene of STABILITY_SUITE run to its end and checked by post/stability.py. Each keeps
+    a checkpoint every 0.1 s: a suite stopped part-way continues where it was (launch keep)."""
     for label, case, sets in STABILITY_SUITE:
         out = os.path.join(args.out, "stability", label)
-        rc = launch(case, out, sets)
+        rc = launch(os.path.join(ROOT, case), out, sets + ["time.checkpoint_interval=0.1"], keep=True)
         check(f"stability {label} runs", rc == 0, f"exit {rc}")
         rc = subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "post", "stability.py"), out,
                              "--json", os.path.join(out, "stability.json")], cwd=ROOT).returncode

@@ -17,7 +17,12 @@ to 0.1 s (500 windows of k = 1) with a checkpoint every 0.02 s (100 windows):
   4. the same for a fluid-alone run (`cases/rigid-tank-roll` at l0 = 0.01 m, 0.1 s, a checkpoint
      every 0.02 s: fsi-fluid alone, the launcher having become it): kill -9, --resume, fluid.h5
      bitwise equal to the uninterrupted run's (rolling walls, probes, energies, wall work).
-  5. every resumed run's summary.json gives as its wall time the launches' sum (the time to the
+  5. extending a completed run: the coupled still water and the fluid-alone roll run to 0.06 s,
+     then `fsi-coupler launch --resume OUT --set time.end=0.1` continues them from their last
+     checkpoint (0.04 s) to 0.1 s: every dataset equal to the uninterrupted 0.1 s run's, and the
+     files' stored case (the time.end attribute) and case.resolved.toml say 0.1 s; a resume with
+     another key (fluid.l0) is refused, naming the key.
+  6. every resumed run's summary.json gives as its wall time the launches' sum (the time to the
      checkpoint, kept in it, plus the resumed launch), more than the resumed launch's own.
 Acceptance of issue 7: "A resumed run matches the uninterrupted run: probe histories identical
 to the last bit at the same thread count (a test asserts it after a kill -9 of each process in
@@ -160,7 +165,31 @@ def main():
     failed += bool(bad) or not resumed or rc == 0
     print(f"{'FAIL' if bad or not resumed or rc == 0 else 'ok  '}  fsi-fluid alone killed (exit {rc}), resumed from "
           f"step {at}: {'identical to the uninterrupted run' if not bad else 'differs: ' + '; '.join(bad[:5])}")
+    failed += extend(a.bin, case, a.work / "uninterrupted", a.work / "extended", SETS, None)
+    failed += extend(a.bin, roll, full, a.work / "fluid-extended", sets, ("fluid.h5",))
     return 1 if failed else 0
+
+
+def extend(bin_dir, case, full, out, sets, files):
+    """Runs CASE to 0.06 s, extends it to 0.1 s with --resume --set time.end, compares with FULL."""
+    launch(bin_dir, case, out, [s for s in sets if not s.startswith("time.end=")] + ["time.end=0.06"])
+    r = subprocess.run([str(bin_dir / "fsi-coupler"), "launch", "--resume", str(out), "--set", "fluid.l0=0.02"],
+                       env=ENV, capture_output=True, text=True, timeout=600)
+    refused = r.returncode != 0 and "fluid.l0 would change what it computed" in r.stderr
+    r = subprocess.run([str(bin_dir / "fsi-coupler"), "launch", "--resume", str(out), "--set", "time.end=0.1"],
+                       env=ENV, capture_output=True, text=True, timeout=600)
+    bad = [f"the extension exited {r.returncode}: {r.stderr[-500:]}"] if r.returncode != 0 else []
+    bad += differences(full, out, files) if files else differences(full, out)
+    with h5py.File(out / ("fluid.h5" if files else "structure.h5")) as f:
+        end = float(f.attrs["time.end"])
+    resolved = (out / "case.resolved.toml").read_text()
+    if end != 0.1 or "end = 0.1" not in resolved:
+        bad.append(f"the stored case says time.end = {end} s")
+    if not refused:
+        bad.append("a resume with --set fluid.l0 was not refused")
+    print(f"{'FAIL' if bad else 'ok  '}  {case.parent.name} run to 0.06 s, extended to 0.1 s: "
+          f"{'identical to the uninterrupted run, stored case updated, other keys refused' if not bad else '; '.join(bad[:5])}")
+    return bool(bad)
 
 
 if __name__ == "__main__":

@@ -8,6 +8,8 @@ beside it (OUT.pending.json: beside, because a new launch moves an existing OUT 
     `fsi-coupler launch --resume OUT` continues it (bitwise the same as an uninterrupted run:
     tests/coupled/check_restart.py), and its summary's wall time is the launches' sum up to the
     checkpoint plus the last launch;
+  - the record matches but for a shorter time.end (a stopped or completed run with a
+    checkpoint): `--resume OUT --set time.end=LATER` extends it;
   - otherwise it is launched afresh.
 "Matches" compares the case and the effective settings (a later override wins, as in the
 launcher), ignoring NEUTRAL_KEYS, which change how a run is kept, not what it computes.
@@ -33,9 +35,19 @@ def _record(out):
         return None
 
 
-def _matches(out, case, overrides):
+def _matches(out, case, overrides, extend=False):
+    """Whether OUT's record has this case and these settings (extend: but an earlier time.end)."""
     rec = _record(out)
-    if rec is None or settings(rec.get("overrides", [])) != settings(overrides):
+    if rec is None:
+        return False
+    was, want = settings(rec.get("overrides", [])), settings(overrides)
+    if extend:
+        try:
+            if float(was.pop("time.end")) >= float(want.pop("time.end")):
+                return False
+        except (KeyError, ValueError):
+            return False
+    if was != want:
         return False
     # records written by the study before session 8 name no case (its runs share one)
     return case is None or rec.get("case") in (None, os.path.abspath(case))
@@ -57,15 +69,23 @@ def resumable(out, case, overrides):
 
 
 def command(bin_dir, case, out, overrides):
-    """The launcher command that continues OUT if it can, else starts it (recording the run);
-    returns (command, resumed)."""
+    """The launcher command that continues OUT if it can (extending it to a later time.end), else
+    starts it (recording the run); returns (command, resumed)."""
+    resume = [os.path.join(bin_dir, "fsi-coupler"), "launch", "--resume", out]
     if resumable(out, case, overrides):
-        return [os.path.join(bin_dir, "fsi-coupler"), "launch", "--resume", out], True
+        return resume, True
+    if _matches(out, case, overrides, extend=True) and os.path.exists(os.path.join(out, "checkpoint", "latest")):
+        # the record stays the run's until the extension has succeeded (finished())
+        return resume + ["--set", f"time.end={settings(overrides)['time.end']}"], True
     cmd = [os.path.join(bin_dir, "fsi-coupler"), "launch", case, "--out", out]
     for s in overrides:
         cmd += ["--set", s]
-    parent = os.path.dirname(os.path.abspath(out))
-    os.makedirs(parent, exist_ok=True)
+    os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
+    finished(out, case, overrides)  # before the run: a stopped one continues next time
+    return cmd, False
+
+
+def finished(out, case, overrides):
+    """Records OUT as a run of this case and these overrides (after an extension succeeded)."""
     with open(out + ".pending.json", "w") as f:
         json.dump({"case": os.path.abspath(case), "overrides": list(overrides)}, f, indent=1)
-    return cmd, False

@@ -156,6 +156,8 @@ def run_variant(case, out, overrides):
         _, status, usage = os.wait4(p.pid, 0)  # this child's own peak RSS (largest process)
         done.set()
     rc = os.waitstatus_to_exitcode(status)
+    if rc == 0:
+        runs.finished(out, case, overrides)
     if rc != 0:
         return {"overrides": overrides, "failed": f"exit {rc} (log: {log})"}
     with open(os.path.join(out, "summary.json")) as f:

@@ -15,9 +15,13 @@ import subprocess
 import sys
 
 import h5py
+import matplotlib
 import numpy as np
 
 import runs  # post/runs.py: keep, continue or start a long run
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BIN = os.path.join(ROOT, "build", "bin")
@@ -46,6 +50,8 @@ def launch(case, out, sets=(), keep=False):
             cmd += ["--set", s]
     print(f"[validate] {' '.join(cmd[1:])}", flush=True)
     p = subprocess.run(cmd, cwd=ROOT)
+    if keep and p.returncode == 0:
+        runs.finished(out, case, sets)
     subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "post", "plot.py"), out],
                    cwd=ROOT, stdout=subprocess.DEVNULL)
     return p.returncode
@@ -135,9 +141,6 @@ def fluid_dam_break(args):
               f"Z = {z:.3f} vs Martin & Moyce {Zr} (0.95x..1.15x)")
     ritter = np.all(Z <= 1 + 2 * T + 1e-9)
     check("fluid dam-break Ritter bound", ritter, f"max Z - (1 + 2T) = {np.max(Z - 1 - 2 * T):.3f} <= 0")
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     data = list(csv.DictReader(l for l in open(os.path.join(ROOT, "cases/dam-break/reference/dam-break-front.csv"))
                                if not l.startswith("#")))
     fig, ax = plt.subplots(figsize=(6, 4.5))
@@ -173,10 +176,34 @@ def fluid_free_decay(args):
 
 
 def fluid_roll(args):
-    for l0 in (0.005, 0.004, 0.003):
+    """The rigid tank's ten roll periods at l0 = 0.005, 0.004 and 0.003 m (issue 3; hours each here,
+    one fluid thread): each completes without a particle leaving the tank (the fluid's guard stops
+    a run otherwise; post/stability.py's domain check on every snapshot), their P1 histories in one
+    plot (rigid-tank-roll-P1.png). Runs keep checkpoints: a stopped one continues, and a shorter
+    run of the same settings in the same folder (the 2 s runs of docs/reproduction.md, Fig. 5) is
+    extended to the ten periods."""
+    fig, ax = plt.subplots(3, 1, figsize=(11, 7), sharex=True, sharey=True)
+    for row, l0 in enumerate((0.005, 0.004, 0.003)):
         out = os.path.join(args.out, f"rigid-tank-roll-{l0}")
-        rc = launch("cases/rigid-tank-roll", out, [f"fluid.l0={l0}"])
+        rc = launch(os.path.join(ROOT, "cases", "rigid-tank-roll"), out,
+                    [f"fluid.l0={l0}", "fluid.threads=1", "time.end=11.68", "time.output_interval=0.05",
+                     "time.checkpoint_interval=0.1"], keep=True)
         check(f"fluid rigid roll l0={l0}", rc == 0, "10 periods completed" if rc == 0 else "run failed")
+        if rc != 0:
+            continue
+        st = subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "post", "stability.py"), out],
+                            capture_output=True, text=True, cwd=ROOT)
+        domain = next((ln for ln in st.stdout.splitlines() if " domain:" in ln), "no domain check")
+        check(f"fluid rigid roll l0={l0} stays in the tank", domain.startswith("PASS"), domain)
+        t, p = series(os.path.join(out, "fluid.h5"), "P1", "pressure")
+        ax[row].plot(t, p / 1e3, lw=0.4)
+        ax[row].set_ylabel("P1 [kPa]")
+        ax[row].set_title(f"l0 = {l0} m", fontsize=9)
+        ax[row].grid(alpha=0.3)
+    ax[-1].set_xlabel("t [s]")
+    fig.suptitle("P1 in the rigid rolling tank, ten periods (4 deg, 5.38 rad/s)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(args.out, "rigid-tank-roll-P1.png"), dpi=110)
 
 
 def coupling(args):

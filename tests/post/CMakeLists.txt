@@ -12,3 +12,7 @@ set_tests_properties(post.study PROPERTIES LABELS post TIMEOUT 300)
 add_test(NAME post.stability
          COMMAND ${FSI_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_stability.py --work ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(post.stability PROPERTIES LABELS post TIMEOUT 600 ENVIRONMENT "OMP_NUM_THREADS=1")
+
+# post/runs.py: which long runs are kept, continued, extended or started again (folders by hand).
+add_test(NAME post.runs COMMAND ${FSI_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_runs.py)
+set_tests_properties(post.runs PROPERTIES LABELS post TIMEOUT 60)

@@ -263,16 +263,21 @@ def gate(args):
                    [f"{out}={scheme}, rubber {rho} kg/m3" for scheme, rho, out, rc in gate_runs], cwd=ROOT)
 
 
-# The hard cases of issue 6: (label, case, --set overrides). Hours on 2 cores in all.
+# The hard cases of issue 6: (label, case, --set overrides), cheapest first, one fluid thread
+# each (one is faster than two here: docs/performance.md). About 12 h on this machine in all,
+# so the resolutions are chosen (docs/stability.md, "The suite"): the 8-deg rolls at the study's
+# base l0 = 0.005 m, the 50 periods at 0.008 m (584 000 steps), the rest at their cases' own.
 STABILITY_SUITE = [
-    ("rigid-roll-8deg", "cases/rigid-tank-roll", ["motion.amplitude_deg=8", "time.end=11.68"]),
-    ("elastic-roll-8deg", "cases/elastic-tank-roll", ["motion.amplitude_deg=8", "time.end=11.68"]),
     ("dam-break-overturning", "cases/dam-break", ["time.end=2.0"]),
     ("rubber-gate", "cases/rubber-gate", []),
+    ("rigid-roll-l0-0.002", "cases/rigid-tank-roll", ["fluid.l0=0.002", "time.end=0.5"]),
     ("hanging-baffle", "cases/hanging-baffle", []),
     ("elastic-roll-k20", "cases/elastic-tank-roll", ["coupling.k=20", "time.output_interval=0.02"]),
-    ("rigid-roll-50T", "cases/rigid-tank-roll", ["time.end=58.4", "time.output_interval=0.05"]),
-    ("rigid-roll-l0-0.002", "cases/rigid-tank-roll", ["fluid.l0=0.002", "time.end=0.5"]),
+    ("rigid-roll-8deg", "cases/rigid-tank-roll", ["motion.amplitude_deg=8", "fluid.l0=0.005", "time.end=11.68",
+                                                  "time.output_interval=0.05"]),
+    ("elastic-roll-8deg", "cases/elastic-tank-roll", ["motion.amplitude_deg=8", "fluid.l0=0.005",
+                                                      "time.end=11.68", "time.output_interval=0.05"]),
+    ("rigid-roll-50T", "cases/rigid-tank-roll", ["fluid.l0=0.008", "time.end=58.4", "time.output_interval=0.1"]),
 ]
 
 
@@ -281,7 +286,8 @@ def stability(args):
     a checkpoint every 0.1 s: a suite stopped part-way continues where it was (launch keep)."""
     for label, case, sets in STABILITY_SUITE:
         out = os.path.join(args.out, "stability", label)
-        rc = launch(os.path.join(ROOT, case), out, sets + ["time.checkpoint_interval=0.1"], keep=True)
+        rc = launch(os.path.join(ROOT, case), out, sets + ["fluid.threads=1", "time.checkpoint_interval=0.1"],
+                    keep=True)
         check(f"stability {label} runs", rc == 0, f"exit {rc}")
         rc = subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "post", "stability.py"), out,
                              "--json", os.path.join(out, "stability.json")], cwd=ROOT).returncode

@@ -21,7 +21,8 @@ reference run:
 The reference is RUN_DIR (a results folder of the same case) or "finest": the variant with the
 smallest value of every varied key (l0, dt, k, tolerances: smaller is finer; a varied key with
 non-numeric values needs an explicit --reference). Runs already completed under OUT/runs/ with
-the same overrides are kept and not run again (a study resumes); a run that was stopped after a
+the same overrides are kept and not run again (a study resumes; runs go cheapest first, by
+(1/l0)^2 (1/dt)); a run that was stopped after a
 checkpoint (--set time.checkpoint_interval=...) continues from it (`fsi-coupler launch --resume`),
 its wall time the launches' sum up to that checkpoint plus the last one.
 
@@ -353,8 +354,19 @@ def main():
     name_of = lambda v: run_name(v, base)  # noqa: E731
     extra = ["fluid.threads=1"] if a.jobs > 1 else []
     jobs = [(v, os.path.join(out, "runs", name_of(v)), a.set + extra + [f"{k}={x}" for k, x in v.items()]) for v in vs]
+    # Cheapest first (finished runs give their figures early; the dearest, usually the finest
+    # resolution, come last): relative cost (1/l0)^2 (1/dt) from each run's effective settings.
+    def relative_cost(job):
+        kv = runs.settings(job[2])
+        cost = 1.0
+        for key, power in (("fluid.l0", 2), ("time.dt", 1)):
+            x = as_number(kv.get(key, "1"))
+            cost /= x ** power if x else 1.0
+        return cost
+    order = sorted(range(len(jobs)), key=lambda j: relative_cost(jobs[j]))
     with ThreadPoolExecutor(max_workers=a.jobs) as pool:
-        records = list(pool.map(lambda j: run_variant(case, j[1], j[2]), jobs))
+        done = dict(zip(order, pool.map(lambda j: run_variant(case, jobs[j][1], jobs[j][2]), order)))
+    records = [done[j] for j in range(len(jobs))]
     for (v, d, _), rec in zip(jobs, records):
         print(f"study: {name_of(v)}: " + (rec["failed"] if "failed" in rec else
               f"{rec['wall_time_s']:.2f} s wall{' (kept from before)' if rec.get('reused') else ''}"), flush=True)

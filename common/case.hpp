@@ -175,7 +175,13 @@ struct CouplingParams {
   std::string scheme_reason;            ///< "auto": which scheme was picked and why ("" otherwise)
   double tolerance = 1e-4;              ///< coupling.tolerance: implicit, relative displacement residual
   int max_iterations = 50;              ///< coupling.max_iterations: implicit, per window
-  double relaxation = 0.5;              ///< coupling.relaxation: implicit, first Aitken factor
+  double relaxation = 0.5;              ///< coupling.relaxation: implicit, first relaxation factor
+  /// coupling.acceleration: implicit, "aitken" (dynamic relaxation) or "iqn-ils" (interface
+  /// quasi-Newton, least squares; coupler/acceleration.hpp).
+  std::string acceleration = "aitken";
+  /// coupling.reused_windows: iqn-ils, past windows whose columns the model keeps (0: none).
+  /// A resumed run starts the model empty, so with > 0 it is not bitwise the uninterrupted run.
+  int reused_windows = 0;
   /// coupling.loads: the direction of the pressure loads the coupler gives the structure:
   /// "reference" (the walls' undeformed normals: linear theory, the paper's) or "follower"
   /// (turned with each element's rotation, as pressure on a wall that swings far acts). A case

@@ -608,6 +608,8 @@ Case build_case(const toml::table& root, Context& ctx, const std::string& direct
     c.coupling.tolerance = s.number("tolerance", c.coupling.tolerance, positive(), "[-]");
     c.coupling.max_iterations = static_cast<int>(s.integer("max_iterations", c.coupling.max_iterations, 1, 10000));
     c.coupling.relaxation = s.number("relaxation", c.coupling.relaxation, positive(), "[-]");
+    c.coupling.acceleration = s.choice("acceleration", c.coupling.acceleration, {"aitken", "iqn-ils"});
+    c.coupling.reused_windows = static_cast<int>(s.integer("reused_windows", c.coupling.reused_windows, 0, 100));
     c.coupling.loads = s.choice("loads", c.coupling.loads, {"auto", "reference", "follower"});
     if (!c.coupling.curve_keys.empty())
       c.coupling.curve_keys = std::filesystem::absolute(c.coupling.curve_keys).string();

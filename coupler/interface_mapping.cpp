@@ -149,4 +149,10 @@ void InterfaceMapping::particle_kinematics(const std::vector<double>& u,
   }
 }
 
+double InterfaceMapping::rotation_lever() const {
+  double s = 0.0;
+  for (const Vec2& r0 : offset_) s += r0.squaredNorm();
+  return offset_.empty() ? 0.0 : std::sqrt(s / static_cast<double>(offset_.size()));
+}
+
 }  // namespace fsi::coupling

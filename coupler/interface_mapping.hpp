@@ -41,6 +41,10 @@ public:
   std::size_t node_count() const { return nodes_.size(); }
   /// Element (group) of each particle.
   const std::vector<int>& particle_element() const { return element_; }
+  /// The root-mean-square distance of the particles from their section centres [m]: how far a
+  /// section rotation of 1 rad moves the fluid's wall, the length that puts rotations on the
+  /// scale of displacements (coupler/acceleration.hpp).
+  double rotation_lever() const;
 
   /// Nodal loads (Fx, Fy, Mz per node) [N, N, N m] from per-particle pressures [Pa]. With the
   /// nodal displacements `u` (3 per node; coupling.loads = "follower") every group's loads are

@@ -6,6 +6,7 @@
 #include "common/results.hpp"
 #include "common/summary.hpp"
 #include "common/transport.hpp"
+#include "coupler/acceleration.hpp"
 #include "coupler/interface_mapping.hpp"
 #include "coupler/processes.hpp"
 
@@ -296,6 +297,17 @@ private:
 
   void loop() {
     const bool implicit = scene_.coupling.scheme == "implicit";
+    if (implicit) {
+      acceleration_ = make_acceleration(scene_.coupling.acceleration, scene_.coupling.relaxation,
+                                        scene_.coupling.reused_windows);
+      if (auto* iqn = dynamic_cast<IqnIls*>(acceleration_.get())) {
+        std::vector<double> w(3 * mapping_->node_count(), 1.0);
+        const double lever = std::max(mapping_->rotation_lever(), 1e-12);
+        for (std::size_t i = 2; i < w.size(); i += 3) w[i] = lever;
+        iqn->set_weights(std::move(w));
+        std::cout << "[coupler] iqn-ils: rotations weighted by " << lever << " m" << std::endl;
+      }
+    }
     const bool follower = scene_.coupling.loads == "follower";  // loads turned with the wall
     const std::size_t np = mapping_->particle_count(), nn = mapping_->node_count();
     const double dt_s = scene_.time.dt_s * scene_.coupling.k;
@@ -347,13 +359,14 @@ private:
         at = attempt(state_.velocity, state_.acceleration);
         account(at);
       } else {
-        // Fixed-point iterations on the end-of-window displacement y_{n+1}, Aitken-relaxed
-        // (Kuettler & Wall 2008); the fluid moves the particles linearly from y_n to the
-        // iterate over the window (velocity (y - y_n) / dt_s, no acceleration).
+        // Fixed-point iterations on the end-of-window displacement y_{n+1}, accelerated by
+        // coupling.acceleration (coupler/acceleration.hpp); the fluid moves the particles
+        // linearly from y_n to the iterate over the window (velocity (y - y_n) / dt_s, no
+        // acceleration).
         const std::size_t m = 3 * nn;
-        std::vector<double> y(m), zero(m, 0.0), vel(m), r(m), r_prev;
+        std::vector<double> y(m), zero(m, 0.0), vel(m), r(m);
         for (std::size_t i = 0; i < m; ++i) y[i] = state_.displacement[i] + dt_s * state_.velocity[i];
-        double omega = scene_.coupling.relaxation;
+        acceleration_->start_window();
         for (iterations = 1;; ++iterations) {
           if (iterations > 1)
             for (const char* peer : {"fluid", "structure"})
@@ -373,17 +386,7 @@ private:
             ++unconverged_;
             break;
           }
-          if (!r_prev.empty()) {  // Aitken: omega = -omega (r_prev . dr) / |dr|^2
-            double num = 0.0, den = 0.0;
-            for (std::size_t i = 0; i < m; ++i) {
-              const double dr = r[i] - r_prev[i];
-              num += r_prev[i] * dr;
-              den += dr * dr;
-            }
-            if (den > 0.0) omega = -omega * num / den;
-          }
-          for (std::size_t i = 0; i < m; ++i) y[i] += omega * r[i];
-          r_prev = r;
+          acceleration_->next(y, at.next.displacement);
         }
         iterations_total_ += iterations;
         iterations_max_ = std::max(iterations_max_, iterations);
@@ -508,6 +511,7 @@ private:
   double work_ = 0.0, exchange_ = 0.0, fluid_total_ = 0.0, structure_total_ = 0.0;
   Eigen::VectorXd prev_loads_;  ///< the previous window's nodal loads (work_)
   long iterations_total_ = 0, unconverged_ = 0;  ///< implicit scheme
+  std::unique_ptr<FixedPointAcceleration> acceleration_;  ///< implicit scheme
   int iterations_max_ = 0;
   int series_ = -1;  ///< the "interface" probe of coupling.h5
   struct Attempt {

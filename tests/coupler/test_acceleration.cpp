@@ -4,6 +4,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <iostream>
 #include <vector>
 
 #include "coupler/acceleration.hpp"
@@ -62,6 +63,7 @@ TEST(IqnIls, SolvesALinearMapInAtMostNPlusTwoEvaluations) {
   IqnIls acc(0.5, 0);
   std::vector<double> x(kLambda.size(), 0.0);
   const int it = iterate(acc, H, x, 1e-10, 50);
+  std::cout << "[ measured ] IQN-ILS, 6 unknowns: converged at evaluation " << it << "\n";
   EXPECT_LE(it, static_cast<int>(kLambda.size()) + 2);
   EXPECT_LT((Eigen::VectorXd::Map(x.data(), 6) - H.fixed_point()).norm(), 1e-8);
 }
@@ -77,6 +79,7 @@ TEST(IqnIls, ReusedWindowsStartTheNextWindowConverged) {
   std::vector<double> x2(6, 0.3), y2(6, 0.3);  // a new predictor
   const int with = iterate(reuse, H, x2, 1e-10, 50);
   const int without = iterate(fresh, H, y2, 1e-10, 50);
+  std::cout << "[ measured ] second window: " << with << " evaluations with reuse, " << without << " without\n";
   EXPECT_LE(with, 2);
   EXPECT_GE(without, 5);
   EXPECT_EQ(reuse.columns(), 6);  // the QR filter keeps no more independent columns than unknowns

@@ -32,7 +32,7 @@ usage: ./fsi <command> [options]
   bench [fluid|structure|coupling|all] [options]   speed figures (medians, with the machine)
   validate [structure|fluid|...|coupling-roll|gate|stability|all] long validation runs against references
   fuzz [case|protocol|all] [--seconds N]           libFuzzer on the case reader and the decoder (clang)
-  study CASE --vary KEY=V1,V2,... [--one-at-a-time] [--add K=V...] [--set K=V] [--reference DIR|finest|base] [--jobs N] [--out DIR]
+  study CASE --vary KEY=V1,V2,... [--one-at-a-time] [--add K=V...] [--set K=V] [--reference DIR|finest|base] [--jobs N] [--out DIR] [--bin DIR]
                                                    accuracy against cost over a grid of variants
 USAGE
 }

@@ -1,6 +1,6 @@
 """./fsi study CASE --vary KEY=V1,V2,... [--vary ...] [--set KEY=VALUE]...
                [--one-at-a-time] [--add KEY=VALUE [KEY=VALUE...]]...
-               [--reference RUN_DIR|finest] [--jobs N] [--out DIR]
+               [--reference RUN_DIR|finest] [--jobs N] [--out DIR] [--bin DIR]
 
 What accuracy costs in time: runs every combination of the --vary values (the grid), or with
 --one-at-a-time a base (the first value of every --vary) and each other value of one key with
@@ -136,14 +136,14 @@ def particle_count(run_dir):
         return None
 
 
-def run_variant(case, out, overrides):
+def run_variant(case, out, overrides, bin_dir=BIN):
     """Runs one variant through the launcher (unless already done); returns its record."""
     record_path = os.path.join(out, "study-run.json")
     if completed(out, overrides):
         with open(record_path) as f:
             rec = json.load(f) | {"reused": True}
         return rec | {"particles": rec.get("particles") or particle_count(out)}
-    cmd, resumed = runs.command(BIN, case, out, overrides)
+    cmd, resumed = runs.command(bin_dir, case, out, overrides)
     log = out + ".log"
     loads, done = [], threading.Event()
 
@@ -336,6 +336,9 @@ def main():
     ap.add_argument("--reference", default="finest", help="RUN_DIR, 'finest' or (one at a time) 'base'")
     ap.add_argument("--jobs", type=int, default=1, help="variants run at once (each fluid then gets one thread)")
     ap.add_argument("--out", default=None)
+    ap.add_argument("--bin", default=BIN,
+                    help="folder of fsi-coupler, fsi-fluid and fsi-structure (default build/bin); a study "
+                         "that spans sessions can run a frozen copy, so that every run's cost is one build's")
     a = ap.parse_args()
     case = a.case if os.path.isabs(a.case) else os.path.join(os.getcwd(), a.case)
     if not os.path.exists(case):
@@ -365,7 +368,7 @@ def main():
         return cost
     order = sorted(range(len(jobs)), key=lambda j: relative_cost(jobs[j]))
     with ThreadPoolExecutor(max_workers=a.jobs) as pool:
-        done = dict(zip(order, pool.map(lambda j: run_variant(case, jobs[j][1], jobs[j][2]), order)))
+        done = dict(zip(order, pool.map(lambda j: run_variant(case, jobs[j][1], jobs[j][2], a.bin), order)))
     records = [done[j] for j in range(len(jobs))]
     for (v, d, _), rec in zip(jobs, records):
         print(f"study: {name_of(v)}: " + (rec["failed"] if "failed" in rec else

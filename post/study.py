@@ -1,6 +1,6 @@
 """./fsi study CASE --vary KEY=V1,V2,... [--vary ...] [--set KEY=VALUE]...
                [--one-at-a-time] [--add KEY=VALUE [KEY=VALUE...]]...
-               [--reference RUN_DIR|finest] [--jobs N] [--out DIR] [--bin DIR]
+               [--reference RUN_DIR|finest] [--jobs N] [--out DIR] [--bin DIR] [--retry-failed]
 
 What accuracy costs in time: runs every combination of the --vary values (the grid), or with
 --one-at-a-time a base (the first value of every --vary) and each other value of one key with
@@ -127,6 +127,23 @@ def completed(out, overrides):
         return False
 
 
+RETRY_FAILED = False  # --retry-failed
+
+
+def failed_before(out, overrides):
+    """Whether OUT holds a run of these overrides that failed in the simulation (summary "failed"),
+    which a deterministic run repeats: kept as a failed row unless --retry-failed."""
+    try:
+        with open(os.path.join(out, "summary.json")) as f:
+            if json.load(f).get("status") != "failed":
+                return False
+        with open(os.path.join(out, "study-run.json")) as f:
+            rec = json.load(f)
+        return "failed" in rec and runs.settings(rec["overrides"]) == runs.settings(overrides)
+    except (OSError, ValueError, KeyError):
+        return False
+
+
 def particle_count(run_dir):
     """Particles of a run's fluid (fluid.h5 snapshots; a coupled summary does not count them)."""
     try:
@@ -143,6 +160,9 @@ def run_variant(case, out, overrides, bin_dir=BIN):
         with open(record_path) as f:
             rec = json.load(f) | {"reused": True}
         return rec | {"particles": rec.get("particles") or particle_count(out)}
+    if not RETRY_FAILED and failed_before(out, overrides):  # a simulation that failed fails again
+        with open(record_path) as f:
+            return json.load(f) | {"reused": True}
     cmd, resumed = runs.command(bin_dir, case, out, overrides)
     log = out + ".log"
     loads, done = [], threading.Event()
@@ -160,7 +180,17 @@ def run_variant(case, out, overrides, bin_dir=BIN):
     if rc == 0:
         runs.finished(out, case, overrides)
     if rc != 0:
-        return {"overrides": overrides, "failed": f"exit {rc} (log: {log})"}
+        rec = {"overrides": overrides, "failed": f"exit {rc} (log: {log})"}
+        try:
+            with open(os.path.join(out, "summary.json")) as f:
+                s = json.load(f)
+            if s.get("status") == "failed":  # the simulation's own failure, not a stop from outside
+                rec["failed"] = f"{s.get('error', '')[:300]} (exit {rc}, log: {log})"
+                with open(record_path, "w") as f:
+                    json.dump(rec, f, indent=1)
+        except (OSError, ValueError):
+            pass
+        return rec
     with open(os.path.join(out, "summary.json")) as f:
         s = json.load(f)
     rec = {"overrides": overrides, "wall_time_s": s["wall_time_s"], "steps": s["steps"],
@@ -339,7 +369,11 @@ def main():
     ap.add_argument("--bin", default=BIN,
                     help="folder of fsi-coupler, fsi-fluid and fsi-structure (default build/bin); a study "
                          "that spans sessions can run a frozen copy, so that every run's cost is one build's")
+    ap.add_argument("--retry-failed", action="store_true",
+                    help="run again the variants whose simulation failed before (kept as failed rows otherwise)")
     a = ap.parse_args()
+    global RETRY_FAILED
+    RETRY_FAILED = a.retry_failed
     case = a.case if os.path.isabs(a.case) else os.path.join(os.getcwd(), a.case)
     if not os.path.exists(case):
         sys.exit(f"study: case {a.case} not found")

@@ -1,6 +1,6 @@
 """./fsi study CASE --vary KEY=V1,V2,... [--vary ...] [--set KEY=VALUE]...
                [--one-at-a-time] [--add KEY=VALUE [KEY=VALUE...]]...
-               [--reference RUN_DIR|finest] [--jobs N] [--out DIR] [--bin DIR] [--retry-failed]
+               [--reference RUN_DIR|finest] [--jobs N] [--out DIR] [--bin DIR] [--retry-failed] [--report-only]
 
 What accuracy costs in time: runs every combination of the --vary values (the grid), or with
 --one-at-a-time a base (the first value of every --vary) and each other value of one key with
@@ -369,6 +369,9 @@ def main():
     ap.add_argument("--bin", default=BIN,
                     help="folder of fsi-coupler, fsi-fluid and fsi-structure (default build/bin); a study "
                          "that spans sessions can run a frozen copy, so that every run's cost is one build's")
+    ap.add_argument("--report-only", action="store_true",
+                    help="run nothing: the table and plots of the runs finished so far (against the base "
+                         "while the reference has not run)")
     ap.add_argument("--retry-failed", action="store_true",
                     help="run again the variants whose simulation failed before (kept as failed rows otherwise)")
     a = ap.parse_args()
@@ -401,11 +404,20 @@ def main():
             cost /= x ** power if x else 1.0
         return cost
     order = sorted(range(len(jobs)), key=lambda j: relative_cost(jobs[j]))
-    with ThreadPoolExecutor(max_workers=a.jobs) as pool:
-        done = dict(zip(order, pool.map(lambda j: run_variant(case, jobs[j][1], jobs[j][2], a.bin), order)))
+    if a.report_only:  # the table of what has run so far
+        def existing(j):
+            d, ov = jobs[j][1], jobs[j][2]
+            if completed(d, ov) or failed_before(d, ov):
+                with open(os.path.join(d, "study-run.json")) as f:
+                    return json.load(f) | {"reused": True}
+            return {"overrides": ov, "pending": True}
+        done = {j: existing(j) for j in order}
+    else:
+        with ThreadPoolExecutor(max_workers=a.jobs) as pool:
+            done = dict(zip(order, pool.map(lambda j: run_variant(case, jobs[j][1], jobs[j][2], a.bin), order)))
     records = [done[j] for j in range(len(jobs))]
     for (v, d, _), rec in zip(jobs, records):
-        print(f"study: {name_of(v)}: " + (rec["failed"] if "failed" in rec else
+        print(f"study: {name_of(v)}: " + ("not run yet" if rec.get("pending") else rec["failed"] if "failed" in rec else
               f"{rec['wall_time_s']:.2f} s wall{' (kept from before)' if rec.get('reused') else ''}"), flush=True)
 
     if a.reference == "base":
@@ -427,18 +439,27 @@ def main():
         ref_label = name_of(finest)
     else:
         ref_dir, ref_label = os.path.abspath(a.reference), a.reference
-    if not os.path.exists(os.path.join(ref_dir, "summary.json")):
+    base_job = next((j for j in jobs if j[1] == os.path.join(out, "runs", "base")), (None, None, []))
+    ref_done = (completed(ref_dir, next((j[2] for j in jobs if j[1] == ref_dir), [])) if ref_dir.startswith(out)
+                else os.path.exists(os.path.join(ref_dir, "summary.json")))
+    if not ref_done and a.report_only and base is not None and completed(os.path.join(out, "runs", "base"), base_job[2]):
+        print(f"study: the reference {ref_label} has not run yet: errors against the base for now")
+        ref_dir, ref_label = os.path.join(out, "runs", "base"), f"base (the reference {ref_label} not run yet)"
+    elif not ref_done:
         sys.exit(f"study: reference {ref_dir} has no results")
     ref = probes(ref_dir)
     if not ref:
         sys.exit(f"study: reference {ref_dir} has no pressure or displacement probes to compare")
 
-    base_probes = probes(os.path.join(out, "runs", "base")) if base is not None and ref_label != "base" else None
+    base_probes = (probes(os.path.join(out, "runs", "base"))
+                   if base is not None and not ref_label.startswith("base") else None)
     period = motion_period(ref_dir)
     rows = []
     for (v, d, _), rec in zip(jobs, records):
         row = {"variant": name_of(v), **v}
-        if "failed" in rec:
+        if rec.get("pending"):
+            row["status"] = "not run yet"
+        elif "failed" in rec:
             row["status"] = rec["failed"]
         else:
             row |= {"status": "completed", "wall_time_s": rec["wall_time_s"], "steps": rec["steps"],
@@ -496,7 +517,8 @@ def main():
                 plot_pareto(os.path.join(out, f"pareto-{m}.png"), done, m,
                             f"{name}: {m} against wall time (reference {ref_label})", ref_wall)
     print(f"study: {len(rows)} variants; {out}/study.csv, study.md" + (", pareto.png" if metric else ""))
-    return 1 if any(r["status"] != "completed" for r in rows) else 0
+    # a failed run fails the study; a run not made yet (--report-only) does not
+    return 1 if any(r["status"] not in ("completed", "not run yet") for r in rows) else 0
 
 
 if __name__ == "__main__":

@@ -12,7 +12,9 @@ convergence-order formula against closed-form values.
   reference "finest" (= the base): three runs named base, time.dt=2e-4 and
   structure.solver=modal,structure.modes=5; the modal run's S2 amplitude error against the base
   equals the one computed here from its structure.h5 (to 1e-12); --add without
-  --one-at-a-time is refused with a message naming the option.
+  --one-at-a-time is refused with a message naming the option; --report-only with a third dt
+  (5e-5, then the "finest" reference) runs nothing, lists it "not run yet" and measures the
+  errors against the base meanwhile.
 - resume: a one-run study of cases/elastic-tank-hydrostatic (coupled, 0.1 s, a checkpoint every
   0.02 s) killed (SIGKILL to the study and its launcher's processes) after its first checkpoint;
   the same study again continues the run from that checkpoint (the coupler's "resuming at
@@ -122,6 +124,14 @@ def main():
         got = float(rows["structure.solver=modal,structure.modes=5"]["S2.amplitude"])
         check(abs(got - expect) <= 1e-12 * max(1.0, abs(expect)) and expect != 0.0,
               f"modal 5 modes S2 amplitude error {got:.6e} = independent {expect:.6e}", failures)
+    # --report-only: a variant not run (dt = 5e-5, the "finest" reference) is listed as such and
+    # not run; the errors are against the base meanwhile
+    r = subprocess.run(cmd[:4] + ["time.dt=1e-4,2e-4,5e-5"] + cmd[5:] + ["--report-only"], capture_output=True, text=True)
+    rows = {row["variant"]: row for row in csv.DictReader(open(oat / "study.csv"))}
+    check(r.returncode == 0 and rows.get("time.dt=5e-5", {}).get("status") == "not run yet"
+          and not (oat / "runs" / "time.dt=5e-5").exists() and "errors against the base" in r.stdout
+          and float(rows["base"]["S2.amplitude"]) == 0.0,
+          f"--report-only lists the run not made and runs nothing (exit {r.returncode}; {r.stderr.strip()[-300:]})", failures)
     r = subprocess.run(["/usr/bin/python3", str(ROOT / "post" / "study.py"), str(ROOT / "cases" / "roof-beam-step"),
                         "--vary", "time.dt=1e-4,2e-4", "--add", "structure.solver=modal", "--out", str(oat / "x")],
                        capture_output=True, text=True)

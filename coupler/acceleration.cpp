@@ -60,7 +60,6 @@ void IqnIls::next(std::vector<double>& x, const std::vector<double>& h) {
   const Eigen::VectorXd w = w_.empty() ? Eigen::VectorXd(Eigen::VectorXd::Ones(m)) : Eigen::VectorXd(Eigen::VectorXd::Map(w_.data(), m));
   const Eigen::VectorXd hv = w.cwiseProduct(Eigen::VectorXd::Map(h.data(), m));
   Eigen::VectorXd xv = w.cwiseProduct(Eigen::VectorXd::Map(x.data(), m));
-  const auto store = [&] { Eigen::VectorXd::Map(x.data(), m) = xv.cwiseQuotient(w); };
   const Eigen::VectorXd r = hv - xv;
   if (have_prev_) {
     windows_.front().dr.push_front(r - r_prev_);
@@ -75,44 +74,38 @@ void IqnIls::next(std::vector<double>& x, const std::vector<double>& h) {
     it->dr.pop_back();
     it->dh.pop_back();
   }
+  // The model's columns, newest first (this window's, then the reused ones), after the QR2
+  // filter: a (nearly) dependent column is dropped and the model built again.
+  std::vector<std::pair<std::size_t, std::size_t>> at;  // (window, position)
+  Eigen::MatrixXd V;
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr;
   for (;;) {
-    // The model's columns, newest first: this window's, then the reused ones.
-    std::vector<std::pair<std::size_t, std::size_t>> at;  // (window, position)
+    at.clear();
     for (std::size_t w = 0; w < windows_.size(); ++w)
       for (std::size_t k = 0; k < windows_[w].dr.size(); ++k) at.emplace_back(w, k);
     const auto n = static_cast<Eigen::Index>(at.size());
-    if (n == 0) {
-      xv += omega0_ * r;
-      store();
-      return;
-    }
-    Eigen::MatrixXd V(m, n), W(m, n);
-    for (Eigen::Index c = 0; c < n; ++c) {
-      V.col(c) = windows_[at[c].first].dr[at[c].second];
-      W.col(c) = windows_[at[c].first].dh[at[c].second];
-    }
-    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(V);
+    if (n == 0) break;
+    V.resize(m, n);
+    for (Eigen::Index c = 0; c < n; ++c) V.col(c) = windows_[at[c].first].dr[at[c].second];
+    qr.compute(V);
     const Eigen::VectorXd d = qr.matrixQR().diagonal().cwiseAbs().head(n);
-    const double dmax = d.maxCoeff();
-    Eigen::Index bad = -1;  // |R_cc| against the column's own norm: what is new in it (QR2 filter)
+    Eigen::Index bad = -1;  // |R_cc| against the column's own norm: what is new in it
     for (Eigen::Index c = 0; c < n && bad < 0; ++c)
       if (!(d[c] > kFilter * V.col(c).norm())) bad = c;
-    if (bad >= 0 && n > 1) {  // a (nearly) dependent column: drop it and build the model again
-      auto& win = windows_[at[bad].first];
-      win.dr.erase(win.dr.begin() + static_cast<long>(at[bad].second));
-      win.dh.erase(win.dh.begin() + static_cast<long>(at[bad].second));
-      continue;
-    }
-    if (!(dmax > 0.0)) {  // no information (the residual did not change): relax
-      xv += omega0_ * r;
-      store();
-      return;
-    }
-    const Eigen::VectorXd c = qr.solve(Eigen::VectorXd(-r));
-    xv = hv + W * c;
-    store();
-    return;
+    if (bad < 0 || n == 1) break;
+    auto& win = windows_[at[bad].first];
+    win.dr.erase(win.dr.begin() + static_cast<long>(at[bad].second));
+    win.dh.erase(win.dh.begin() + static_cast<long>(at[bad].second));
   }
+  const auto n = static_cast<Eigen::Index>(at.size());
+  if (n == 0 || !(qr.matrixQR().diagonal().cwiseAbs().maxCoeff() > 0.0)) {
+    xv += omega0_ * r;  // no model yet, or no information (the residual did not change): relax
+  } else {
+    Eigen::MatrixXd W(m, n);
+    for (Eigen::Index c = 0; c < n; ++c) W.col(c) = windows_[at[c].first].dh[at[c].second];
+    xv = hv + W * qr.solve(Eigen::VectorXd(-r));
+  }
+  Eigen::VectorXd::Map(x.data(), m) = xv.cwiseQuotient(w);
 }
 
 }  // namespace fsi::coupling

@@ -1,8 +1,7 @@
 #include "coupler/launch.hpp"
 
-#include "common/checkpoint.hpp"
-
 #include "common/case_reader.hpp"
+#include "common/checkpoint.hpp"
 #include "common/error.hpp"
 #include "common/summary.hpp"
 #include "coupler/weak_coupling.hpp"
@@ -167,7 +166,8 @@ int launch(const LaunchOptions& given) {
                             << " would change what it computed before its checkpoint: start a new run");
       o.overrides.push_back(s);
     }
-  const Case scene = read_case(o.case_path, o.overrides);
+  const bool extended = o.overrides.size() > recorded.overrides.size();
+  const Case scene = extended ? read_case(o.case_path, o.overrides) : as_run;
   if (resume) {
     FSI_CHECK(scene.time.end_s >= end_before,
               "--resume " << o.out_dir << ": time.end = " << scene.time.end_s << " s is before the run's "
@@ -193,7 +193,7 @@ int launch(const LaunchOptions& given) {
   FSI_CHECK(!processes.empty(), o.case_path << ": the scene declares neither fluid "
                                                "([[fluid_block]]) nor elastic beams ([[beam]]); "
                                                "there is nothing to simulate");
-  if (resume && !given.overrides.empty()) {  // extended: the folder describes the run as it now is
+  if (extended) {  // the folder describes the run as it now is
     FSI_CHECK(checkpoint::latest(o.out_dir), "--resume " << o.out_dir << ": the run has no complete "
                                                           << "checkpoint (it ran without time.checkpoint_interval)"
                                                           << "; start a new run");

@@ -116,32 +116,27 @@ def as_number(v):
 
 # ---- running ---------------------------------------------------------------------------------
 
-def completed(out, overrides):
+def recorded(out, overrides, status="completed"):
+    """OUT's study record (study-run.json) if the run there has these overrides and its summary
+    says `status`, else None. A "failed" run (the simulation's own failure, recorded as such)
+    fails again, deterministic: it is kept as a failed row unless --retry-failed."""
     try:
         with open(os.path.join(out, "summary.json")) as f:
-            if json.load(f).get("status") != "completed":
-                return False
+            if json.load(f).get("status") != status:
+                return None
         with open(os.path.join(out, "study-run.json")) as f:
-            return runs.settings(json.load(f)["overrides"]) == runs.settings(overrides)
+            rec = json.load(f)
+        same = runs.settings(rec["overrides"]) == runs.settings(overrides)
+        return rec if same and (status != "failed" or "failed" in rec) else None
     except (OSError, ValueError, KeyError):
-        return False
+        return None
+
+
+def completed(out, overrides):
+    return recorded(out, overrides) is not None
 
 
 RETRY_FAILED = False  # --retry-failed
-
-
-def failed_before(out, overrides):
-    """Whether OUT holds a run of these overrides that failed in the simulation (summary "failed"),
-    which a deterministic run repeats: kept as a failed row unless --retry-failed."""
-    try:
-        with open(os.path.join(out, "summary.json")) as f:
-            if json.load(f).get("status") != "failed":
-                return False
-        with open(os.path.join(out, "study-run.json")) as f:
-            rec = json.load(f)
-        return "failed" in rec and runs.settings(rec["overrides"]) == runs.settings(overrides)
-    except (OSError, ValueError, KeyError):
-        return False
 
 
 def particle_count(run_dir):
@@ -156,13 +151,10 @@ def particle_count(run_dir):
 def run_variant(case, out, overrides, bin_dir=BIN):
     """Runs one variant through the launcher (unless already done); returns its record."""
     record_path = os.path.join(out, "study-run.json")
-    if completed(out, overrides):
-        with open(record_path) as f:
-            rec = json.load(f) | {"reused": True}
-        return rec | {"particles": rec.get("particles") or particle_count(out)}
-    if not RETRY_FAILED and failed_before(out, overrides):  # a simulation that failed fails again
-        with open(record_path) as f:
-            return json.load(f) | {"reused": True}
+    if (rec := recorded(out, overrides)) is not None:
+        return rec | {"reused": True, "particles": rec.get("particles") or particle_count(out)}
+    if not RETRY_FAILED and (rec := recorded(out, overrides, "failed")) is not None:
+        return rec | {"reused": True}
     cmd, resumed = runs.command(bin_dir, case, out, overrides)
     log = out + ".log"
     loads, done = [], threading.Event()
@@ -177,8 +169,6 @@ def run_variant(case, out, overrides, bin_dir=BIN):
         _, status, usage = os.wait4(p.pid, 0)  # this child's own peak RSS (largest process)
         done.set()
     rc = os.waitstatus_to_exitcode(status)
-    if rc == 0:
-        runs.finished(out, case, overrides)
     if rc != 0:
         rec = {"overrides": overrides, "failed": f"exit {rc} (log: {log})"}
         try:
@@ -191,6 +181,7 @@ def run_variant(case, out, overrides, bin_dir=BIN):
         except (OSError, ValueError):
             pass
         return rec
+    runs.finished(out, case, overrides)
     with open(os.path.join(out, "summary.json")) as f:
         s = json.load(f)
     rec = {"overrides": overrides, "wall_time_s": s["wall_time_s"], "steps": s["steps"],
@@ -407,10 +398,8 @@ def main():
     if a.report_only:  # the table of what has run so far
         def existing(j):
             d, ov = jobs[j][1], jobs[j][2]
-            if completed(d, ov) or failed_before(d, ov):
-                with open(os.path.join(d, "study-run.json")) as f:
-                    return json.load(f) | {"reused": True}
-            return {"overrides": ov, "pending": True}
+            rec = recorded(d, ov) or recorded(d, ov, "failed")
+            return rec | {"reused": True} if rec else {"overrides": ov, "pending": True}
         done = {j: existing(j) for j in order}
     else:
         with ThreadPoolExecutor(max_workers=a.jobs) as pool:

@@ -38,7 +38,9 @@ def check(name, ok, detail):
 def launch(case, out, sets=(), keep=False):
     """Runs a case into OUT through the launcher and plots it. keep: a run already completed with
     these settings is kept and a stopped one continues from its checkpoint (post/runs.py), for
-    the runs that take longer than a session (give them time.checkpoint_interval)."""
+    the runs that take longer than a session (give them time.checkpoint_interval). CASE is
+    relative to the repository, as the launcher runs there."""
+    case = os.path.join(ROOT, case)  # as the run records it, whatever this script's working folder
     if keep and runs.completed(out, case, sets):
         print(f"[validate] {out}: completed before with the same settings, kept", flush=True)
         return 0
@@ -185,7 +187,7 @@ def fluid_roll(args):
     fig, ax = plt.subplots(3, 1, figsize=(11, 7), sharex=True, sharey=True)
     for row, l0 in enumerate((0.005, 0.004, 0.003)):
         out = os.path.join(args.out, f"rigid-tank-roll-{l0}")
-        rc = launch(os.path.join(ROOT, "cases", "rigid-tank-roll"), out,
+        rc = launch("cases/rigid-tank-roll", out,
                     [f"fluid.l0={l0}", "fluid.threads=1", "time.end=11.68", "time.output_interval=0.05",
                      "time.checkpoint_interval=0.1"], keep=True)
         check(f"fluid rigid roll l0={l0}", rc == 0, "10 periods completed" if rc == 0 else "run failed")
@@ -286,7 +288,7 @@ def stability(args):
     a checkpoint every 0.1 s: a suite stopped part-way continues where it was (launch keep)."""
     for label, case, sets in STABILITY_SUITE:
         out = os.path.join(args.out, "stability", label)
-        rc = launch(os.path.join(ROOT, case), out, sets + ["fluid.threads=1", "time.checkpoint_interval=0.1"],
+        rc = launch(case, out, sets + ["fluid.threads=1", "time.checkpoint_interval=0.1"],
                     keep=True)
         check(f"stability {label} runs", rc == 0, f"exit {rc}")
         rc = subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "post", "stability.py"), out,

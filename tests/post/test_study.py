@@ -32,6 +32,7 @@ import argparse
 import csv
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -148,6 +149,7 @@ def resume_study(out, failures):
                 "--vary", "coupling.k=1", "--set", "time.end=0.1", "--set", "time.output_interval=0.01",
                 "--set", f"time.checkpoint_interval={interval}", "--set", "fluid.threads=1", "--out", str(out)]
     run = out / "runs" / "coupling.k=1"
+    shutil.rmtree(out, ignore_errors=True)  # a fresh study: a run kept from an earlier test run would not be killed
     p = subprocess.Popen(cmd(0.02), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     deadline = time.monotonic() + 300
     while not (run / "checkpoint" / "latest").exists() and p.poll() is None and time.monotonic() < deadline:

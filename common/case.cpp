@@ -2,6 +2,7 @@
 
 #include "common/error.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -75,12 +76,18 @@ std::pair<std::string, std::string> choose_scheme(const Case& c) {
   for (const auto& e : est)
     if (!worst || e.ratio > worst->ratio) worst = &e;
   if (!worst) return {"weak", "no elastic beam beside the fluid: weak"};
-  const bool implicit = worst->ratio > kAutoImplicitRatio;
+  // The weak scheme's margin shrinks with the window: the structure answers k fluid steps late.
+  // Measured on the paper's tank (ratio 49): k = 1 holds, k = 2 pumps the walls' energy tenfold,
+  // k = 5 and 10 diverge (docs/stability.md, "k > 1"); so the ratio counts k times.
+  const int k = std::max(1, c.coupling.k);
+  const double load = worst->ratio * k;
+  const bool implicit = load > kAutoImplicitRatio;
   std::ostringstream why;
   why.precision(3);
   why << "added-mass ratio rho_f L_wet / (rho_s t) of beam \"" << worst->beam << "\" = " << worst->ratio
-      << " (L_wet = " << worst->wetted_length_m << " m) " << (implicit ? ">" : "<=") << " "
-      << kAutoImplicitRatio << ": " << (implicit ? "implicit" : "weak");
+      << " (L_wet = " << worst->wetted_length_m << " m)";
+  if (k > 1) why << " times coupling.k = " << k << ": " << load;
+  why << " " << (implicit ? ">" : "<=") << " " << kAutoImplicitRatio << ": " << (implicit ? "implicit" : "weak");
   return {implicit ? "implicit" : "weak", why.str()};
 }
 

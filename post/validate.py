@@ -274,7 +274,9 @@ STABILITY_SUITE = [
     ("rubber-gate", "cases/rubber-gate", []),
     ("rigid-roll-l0-0.002", "cases/rigid-tank-roll", ["fluid.l0=0.002", "time.end=0.5"]),
     ("hanging-baffle", "cases/hanging-baffle", []),
-    ("elastic-roll-k20", "cases/elastic-tank-roll", ["coupling.k=20", "time.output_interval=0.02"]),
+    # k = 20: the weak scheme diverges within 0.04 s; auto picks implicit (docs/stability.md, "k > 1")
+    ("elastic-roll-k20", "cases/elastic-tank-roll", ["coupling.k=20", "coupling.scheme=auto", "fluid.l0=0.008",
+                                                     "time.output_interval=0.02"]),
     ("rigid-roll-8deg", "cases/rigid-tank-roll", ["motion.amplitude_deg=8", "fluid.l0=0.005", "time.end=11.68",
                                                   "time.output_interval=0.05"]),
     ("elastic-roll-8deg", "cases/elastic-tank-roll", ["motion.amplitude_deg=8", "fluid.l0=0.005",

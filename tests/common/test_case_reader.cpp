@@ -204,6 +204,12 @@ TEST(CaseReader, AutoSchemeFromAddedMassEstimate) {
   EXPECT_EQ(est[1].wetted_length_m, 0.0);
   EXPECT_EQ(tank.coupling.scheme, "weak");
   EXPECT_NE(tank.coupling.scheme_reason.find("beam \"right\""), std::string::npos) << tank.coupling.scheme_reason;
+  // k steps per window count k times: the paper's tank at k = 2 pumps its walls' energy tenfold
+  // with the weak scheme and diverges at k = 5 (docs/stability.md), so auto goes implicit.
+  const fsi::Case tank2 = fsi::read_case(src + "/cases/elastic-tank-roll/case.toml",
+                                         {"coupling.scheme=auto", "coupling.k=2"});
+  EXPECT_EQ(tank2.coupling.scheme, "implicit");
+  EXPECT_NE(tank2.coupling.scheme_reason.find("coupling.k = 2"), std::string::npos) << tank2.coupling.scheme_reason;
 
   const fsi::Case gate = fsi::read_case(src + "/cases/rubber-gate/case.toml", {"coupling.scheme=auto"});
   const auto g = fsi::added_mass_estimates(gate);

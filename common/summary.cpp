@@ -98,6 +98,14 @@ void RunSummary::write(const std::string& path) const {
   os
      << "  \"figures\": " << object(figures) << "\n}\n";
   const std::string tmp = path + ".tmp";
+  // A participant run by hand with a new --out: its folder is made here (the summary is the first
+  // file a run writes).
+  if (const auto dir = std::filesystem::path(path).parent_path(); !dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    FSI_CHECK(!ec, "cannot create the results folder " << dir.string() << ": " << ec.message()
+                                                       << " (choose another --out)");
+  }
   {
     std::ofstream out(tmp);
     FSI_CHECK(out, "cannot write " << tmp << " (is the results folder writable?)");

@@ -1,6 +1,7 @@
 // Results writer: the HDF5 layout other tools read, the case attributes, the XDMF sidecar.
 #include "tests/h5_read.hpp"
 #include "common/case_reader.hpp"
+#include "common/error.hpp"
 #include "common/results.hpp"
 #include "common/summary.hpp"
 
@@ -66,4 +67,25 @@ TEST(Summary, WritesJsonAtomically) {
   EXPECT_NE(j.find("\"case\": \"a\\\"b\""), std::string::npos) << j;
   EXPECT_NE(j.find("\"nodes\": 230"), std::string::npos) << j;
   EXPECT_FALSE(fs::exists(p.string() + ".tmp"));
+}
+
+TEST(Summary, MakesItsFolder) {
+  // fsi-fluid / fsi-structure run by hand with a new --out: the folder is made, not an error.
+  const fs::path dir = fs::temp_directory_path() / "fsi-test-summary-new" / "run";
+  fs::remove_all(dir.parent_path());
+  fsi::RunSummary s;
+  s.status = "running";
+  s.write((dir / "summary.json").string());
+  EXPECT_TRUE(fs::exists(dir / "summary.json"));
+  // A folder that cannot be made (its parent is a file) names the folder.
+  const fs::path file = fs::temp_directory_path() / "fsi-test-summary-file";
+  { std::ofstream(file.string()) << "x"; }
+  try {
+    s.write((file / "sub" / "summary.json").string());
+    FAIL() << "no error for a results folder under a file";
+  } catch (const fsi::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot create the results folder"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir.parent_path());
+  fs::remove(file);
 }

@@ -1,6 +1,7 @@
 """./fsi study CASE --vary KEY=V1,V2,... [--vary ...] [--set KEY=VALUE]...
                [--one-at-a-time] [--add KEY=VALUE [KEY=VALUE...]]...
                [--reference RUN_DIR|finest] [--jobs N] [--out DIR] [--bin DIR] [--retry-failed] [--report-only]
+               [--cost-sample SPAN [--repeat N]]
 
 What accuracy costs in time: runs every combination of the --vary values (the grid), or with
 --one-at-a-time a base (the first value of every --vary) and each other value of one key with
@@ -26,6 +27,16 @@ the same overrides are kept and not run again (a study resumes; runs go cheapest
 checkpoint (--set time.checkpoint_interval=...) continues from it (`fsi-coupler launch --resume`),
 its wall time the launches' sum up to that checkpoint plus the last one.
 
+--cost-sample SPAN measures every completed run's cost again, comparably: a copy of the run is
+continued from its last checkpoint for SPAN more simulated seconds, N times (--repeat, default 3),
+one after another, and the median wall time per simulated second of those launches is the row's
+`sample_wall_per_simulated_s` (OUT/runs/<run>/cost-sample.json, kept: a study resumes). Run it on
+a quiet machine: a study's own runs span sessions and share the cores with whatever else ran, so
+their wall times (with `load_mean`) are upper bounds; the samples are taken back to back in one
+sitting, in the same phase of the flow for every variant (each launch's start-up, a second or
+two, is in its wall time: choose a span that takes minutes). With samples for every completed run
+the Pareto plots put them on the cost axis (sample x simulated time: the run's quiet cost).
+
 Writes OUT/study.csv, OUT/study.md (table; with three or more l0 values also the observed order
 of convergence and the grid-convergence index of each pressure probe's peak, Roache's GCI with
 safety factor 1.25) and OUT/pareto.png (error against wall time, log-log, the Pareto front
@@ -39,6 +50,7 @@ import itertools
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 import threading
@@ -196,6 +208,55 @@ def run_variant(case, out, overrides, bin_dir=BIN):
     return rec
 
 
+def resumed_at(run_dir, summary):
+    """The simulated time [s] a resumed launch started from (its checkpoint), from its summary."""
+    with open(os.path.join(run_dir, "case.resolved.toml"), "rb") as f:
+        c = tomllib.load(f)
+    dt, fig = float(c["time"]["dt"]), summary.get("figures", {})
+    if "resumed_at_window" in fig:
+        return fig["resumed_at_window"] * int(c.get("coupling", {}).get("k", 1)) * dt
+    return fig["resumed_at_step"] * dt
+
+
+def cost_sample(out, span, repeat, bin_dir=BIN):
+    """The quiet cost of a completed run with a checkpoint: copies of it continued from that
+    checkpoint for `span` simulated seconds, `repeat` times; returns its record (also in
+    OUT/cost-sample.json, reused while span and repeat are the same) or None without a checkpoint."""
+    path = os.path.join(out, "cost-sample.json")
+    try:
+        with open(path) as f:
+            rec = json.load(f)
+        if rec.get("span_s") == span and rec.get("repeat") == repeat:
+            return rec
+    except (OSError, ValueError):
+        pass
+    if not os.path.exists(os.path.join(out, "checkpoint", "latest")):
+        return None
+    with open(os.path.join(out, "summary.json")) as f:
+        end = json.load(f)["simulated_time_s"]
+    copy = os.path.join(os.path.dirname(out), ".cost-sample")
+    walls, loads = [], []
+    for _ in range(repeat):
+        shutil.rmtree(copy, ignore_errors=True)
+        shutil.copytree(out, copy, ignore=shutil.ignore_patterns("plots", "cost-sample.json", "study-run.json"))
+        cmd = [os.path.join(bin_dir, "fsi-coupler"), "launch", "--resume", copy, "--set", f"time.end={end + span:.10g}"]
+        with open(copy + ".log", "w") as lf:
+            rc = subprocess.run(cmd, cwd=ROOT, stdout=lf, stderr=subprocess.STDOUT).returncode
+        loads.append(os.getloadavg()[0])
+        with open(os.path.join(copy, "summary.json")) as f:
+            s = json.load(f)
+        if rc != 0 or s.get("status") != "completed":
+            shutil.rmtree(copy, ignore_errors=True)
+            raise RuntimeError(f"cost sample of {out} failed (exit {rc}, log {copy}.log)")
+        walls.append(s["figures"]["wall_time_this_launch_s"] / (s["simulated_time_s"] - resumed_at(copy, s)))
+    shutil.rmtree(copy, ignore_errors=True)
+    rec = {"span_s": span, "repeat": repeat, "to_s": end + span, "wall_per_simulated_s": walls,
+           "median_wall_per_simulated_s": float(np.median(walls)), "load_after": loads, "machine": machine()}
+    with open(path, "w") as f:
+        json.dump(rec, f, indent=1)
+    return rec
+
+
 # ---- accuracy --------------------------------------------------------------------------------
 
 def probes(run_dir):
@@ -319,11 +380,12 @@ def pareto_front(points):
     return front
 
 
-def plot_pareto(path, rows, metric, title, reference_wall_s=None):
+def plot_pareto(path, rows, metric, title, reference_wall_s=None, xlabel="wall time [s]"):
+    """Error against cost (row "cost_s", else its wall time), log-log, the front highlighted."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    pts = [(r["wall_time_s"], abs(r[metric])) for r in rows if r.get(metric) not in (None, "") and abs(r[metric]) > 0]
+    pts = [(r.get("cost_s", r["wall_time_s"]), abs(r[metric])) for r in rows if r.get(metric) not in (None, "") and abs(r[metric]) > 0]
     labels = [r["variant"] for r in rows if r.get(metric) not in (None, "") and abs(r[metric]) > 0]
     fig, ax = plt.subplots(figsize=(7, 5))
     if pts:
@@ -334,8 +396,8 @@ def plot_pareto(path, rows, metric, title, reference_wall_s=None):
         for (c, e), lab in zip(pts, labels):
             ax.annotate(lab, (c, e), fontsize=7, xytext=(3, 3), textcoords="offset points")
     if reference_wall_s:
-        ax.axvline(reference_wall_s, color="C0", ls="--", lw=1, label="reference's wall time")
-    ax.set_xlabel("wall time [s]")
+        ax.axvline(reference_wall_s, color="C0", ls="--", lw=1, label="reference's cost")
+    ax.set_xlabel(xlabel)
     ax.set_ylabel(f"|{metric}| against the reference")
     ax.set_title(title, fontsize=9)
     ax.grid(True, which="both", alpha=0.3)
@@ -365,7 +427,13 @@ def main():
                          "while the reference has not run)")
     ap.add_argument("--retry-failed", action="store_true",
                     help="run again the variants whose simulation failed before (kept as failed rows otherwise)")
+    ap.add_argument("--cost-sample", type=float, default=None, metavar="SPAN",
+                    help="measure every completed run's cost again: continue copies of it from its last "
+                         "checkpoint for SPAN simulated seconds, --repeat times, one after another (on a quiet machine)")
+    ap.add_argument("--repeat", type=int, default=3, help="launches per --cost-sample (the median is kept)")
     a = ap.parse_args()
+    if a.cost_sample is not None and (a.cost_sample <= 0 or a.repeat < 1):
+        sys.exit("study: --cost-sample needs a span > 0 s and --repeat >= 1")
     global RETRY_FAILED
     RETRY_FAILED = a.retry_failed
     case = a.case if os.path.isabs(a.case) else os.path.join(os.getcwd(), a.case)
@@ -405,6 +473,17 @@ def main():
         with ThreadPoolExecutor(max_workers=a.jobs) as pool:
             done = dict(zip(order, pool.map(lambda j: run_variant(case, jobs[j][1], jobs[j][2], a.bin), order)))
     records = [done[j] for j in range(len(jobs))]
+    if a.cost_sample is not None:  # one after another, after every run: the samples share nothing
+        for (v, d, _), rec in zip(jobs, records):
+            if rec.get("pending") or "failed" in rec:
+                continue
+            sample = cost_sample(d, a.cost_sample, a.repeat, a.bin)
+            if sample:
+                rec["sample"] = sample["median_wall_per_simulated_s"]
+                print(f"study: {name_of(v)}: cost sample {rec['sample']:.4g} s wall per simulated s "
+                      f"(median of {a.repeat}, from its last checkpoint to t = {sample['to_s']:.6g} s)", flush=True)
+            else:
+                print(f"study: {name_of(v)}: no checkpoint, no cost sample", flush=True)
     for (v, d, _), rec in zip(jobs, records):
         print(f"study: {name_of(v)}: " + ("not run yet" if rec.get("pending") else rec["failed"] if "failed" in rec else
               f"{rec['wall_time_s']:.2f} s wall{' (kept from before)' if rec.get('reused') else ''}"), flush=True)
@@ -454,7 +533,16 @@ def main():
             row |= {"status": "completed", "wall_time_s": rec["wall_time_s"], "steps": rec["steps"],
                     "particles": rec.get("particles"), "peak_rss_mb": round(rec["peak_rss_mb"], 1),
                     "load_mean": rec.get("load_mean"),
+                    "simulated_time_s": rec["simulated_time_s"],
                     "wall_per_simulated_s": rec["wall_time_s"] / rec["simulated_time_s"]}
+            if rec.get("sample") is None and a.cost_sample is None:  # samples of an earlier call
+                try:
+                    with open(os.path.join(d, "cost-sample.json")) as f:
+                        rec["sample"] = json.load(f)["median_wall_per_simulated_s"]
+                except (OSError, ValueError, KeyError):
+                    pass
+            if rec.get("sample") is not None:
+                row["sample_wall_per_simulated_s"] = rec["sample"]
             row |= errors(probes(d), ref, period)
             if base_probes:  # the varied setting's own effect, at the base's other settings
                 row |= {f"{k}@base": x for k, x in errors(probes(d), base_probes, period).items()}
@@ -462,7 +550,8 @@ def main():
 
     varied = {k for k, _ in grid}
     metrics = sorted({k for r in rows for k in r if k not in varied and k.split(".", 1)[0] in ref})
-    head = ["variant"] + [k for k, _ in grid] + ["status", "wall_time_s", "wall_per_simulated_s", "steps",
+    head = ["variant"] + [k for k, _ in grid] + ["status", "wall_time_s", "wall_per_simulated_s",
+                                                 "sample_wall_per_simulated_s", "steps",
                                                  "particles", "peak_rss_mb", "load_mean"] + metrics
     with open(os.path.join(out, "study.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=head, extrasaction="ignore")
@@ -496,15 +585,20 @@ def main():
         f.write("\n".join(md) + "\n")
     metric = next((m for m in metrics if m.endswith(".l2")), next((m for m in metrics if m.endswith(".amplitude")), None))
     if metric:
-        ref_wall = next((r["wall_time_s"] for r in rows if r["variant"] == ref_label and "wall_time_s" in r), None)
         done = [r for r in rows if r["status"] == "completed"]
+        # the quiet cost when every completed run has a cost sample, else the runs' wall times
+        quiet = bool(done) and all("sample_wall_per_simulated_s" in r for r in done)
+        for r in done:
+            r["cost_s"] = r["sample_wall_per_simulated_s"] * r["simulated_time_s"] if quiet else r["wall_time_s"]
+        xlabel = "quiet wall time [s] (cost sample x simulated time)" if quiet else "wall time [s]"
+        ref_wall = next((r["cost_s"] for r in done if r["variant"] == ref_label), None)
         plot_pareto(os.path.join(out, "pareto.png"), done, metric,
-                    f"{name}: {metric} against wall time (reference {ref_label})", ref_wall)
+                    f"{name}: {metric} against cost (reference {ref_label})", ref_wall, xlabel)
         # one more front per headline figure: impacts, amplitudes and frequencies of the probes
         for m in metrics:
             if m != metric and "@" not in m and m.rsplit(".", 1)[1] in ("impacts", "peak", "amplitude", "frequency"):
                 plot_pareto(os.path.join(out, f"pareto-{m}.png"), done, m,
-                            f"{name}: {m} against wall time (reference {ref_label})", ref_wall)
+                            f"{name}: {m} against cost (reference {ref_label})", ref_wall, xlabel)
     print(f"study: {len(rows)} variants; {out}/study.csv, study.md" + (", pareto.png" if metric else ""))
     # a failed run fails the study; a run not made yet (--report-only) does not
     return 1 if any(r["status"] not in ("completed", "not run yet") for r in rows) else 0

@@ -22,6 +22,9 @@ convergence-order formula against closed-form values.
   run's wall time is the launches' sum (> this launch's own); the same study with another
   time.checkpoint_interval keeps the run (the key changes how a run is kept, not what it
   computes).
+- --cost-sample 0.02 --repeat 2 on that run: two copies continued from its last checkpoint
+  (0.08 s) to 0.12 s; the row's sample is the median of the two wall times per simulated second
+  (> 0), the run itself is unchanged and the copies gone; a second call keeps the sample.
 - impact figures: a pressure history with one spike per 1 s period, against the same spikes 10 %
   higher and 0.01 s later: impacts = 0.10 and impact_time_s = 0.01 (to 1e-12 / 1e-9).
 - observed_order(): f = 1 + 0.5 h^2 on h = 1, 2, 4 gives p = 2 and GCI = 1.25 * 1 / 3 (Roache
@@ -174,6 +177,23 @@ def resume_study(out, failures):
     r = subprocess.run(cmd(0.05), capture_output=True, text=True)
     check(r.returncode == 0 and "kept from before" in r.stdout,
           "another time.checkpoint_interval keeps the run", failures)
+    # --cost-sample: copies continued from the last checkpoint (0.08 s) to 0.1 + 0.02 s, twice;
+    # the run itself stays as it was, the sample is kept for the next call
+    before = (run / "summary.json").read_text()
+    r = subprocess.run(cmd(0.02) + ["--cost-sample", "0.02", "--repeat", "2"], capture_output=True, text=True)
+    sample = json.loads((run / "cost-sample.json").read_text()) if (run / "cost-sample.json").exists() else {}
+    rows = list(csv.DictReader(open(out / "study.csv"))) if (out / "study.csv").exists() else [{}]
+    walls = sample.get("wall_per_simulated_s", [])
+    check(r.returncode == 0 and len(walls) == 2 and all(w > 0 for w in walls)
+          and abs(float(rows[0].get("sample_wall_per_simulated_s") or 0) - float(np.median(walls))) < 1e-9,
+          f"--cost-sample: {walls} s wall per simulated s, the row's median "
+          f"{rows[0].get('sample_wall_per_simulated_s')} ({r.stderr.strip()[-300:]})", failures)
+    check((run / "summary.json").read_text() == before and not (out / "runs" / ".cost-sample").exists(),
+          "the sampled run is left as it was, its copies removed", failures)
+    stamp = os.path.getmtime(run / "cost-sample.json")
+    r = subprocess.run(cmd(0.02) + ["--cost-sample", "0.02", "--repeat", "2"], capture_output=True, text=True)
+    check(r.returncode == 0 and os.path.getmtime(run / "cost-sample.json") == stamp,
+          "a second --cost-sample keeps the sample", failures)
 
 
 if __name__ == "__main__":

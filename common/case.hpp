@@ -235,7 +235,8 @@ struct AddedMassEstimate {
 };
 std::vector<AddedMassEstimate> added_mass_estimates(const Case& c);
 
-/// Added-mass ratio above which "auto" picks the implicit scheme (measured: docs/stability.md).
+/// Added-mass ratio times coupling.k above which "auto" picks the implicit scheme (measured:
+/// docs/stability.md, "coupling.scheme = auto" and "k > 1").
 constexpr double kAutoImplicitRatio = 50.0;
 
 /// What coupling.scheme = "auto" resolves to for this scene, and a one-line reason naming the

@@ -28,3 +28,8 @@ add_test(NAME coupled.implicit
          COMMAND ${FSI_SYSTEM_PYTHON} ${script} --bin $<TARGET_FILE_DIR:fsi-coupler> --cases ${cases}
                  --work ${CMAKE_CURRENT_BINARY_DIR}/implicit implicit)
 set_tests_properties(coupled.implicit PROPERTIES LABELS coupled TIMEOUT 900)
+# Long windows (issue 6, k = 20): the weak scheme diverges in the rolling tank, auto goes implicit.
+add_test(NAME coupled.long-window
+         COMMAND ${FSI_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_long_window.py
+                 --bin $<TARGET_FILE_DIR:fsi-coupler> --cases ${cases} --work ${CMAKE_CURRENT_BINARY_DIR}/long-window)
+set_tests_properties(coupled.long-window PROPERTIES LABELS coupled TIMEOUT 900)

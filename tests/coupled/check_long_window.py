@@ -17,14 +17,14 @@ P1 probe's radius widened to 0.03 m to reach a wall particle at that spacing), t
 The fluid runs on one thread. About 40 s.
 """
 
-import argparse
 import json
 import shutil
 import subprocess
 import sys
-from pathlib import Path
 
 import h5py
+
+import harness  # tests/coupled/harness.py
 
 COARSE = ["fluid.l0=0.02", "time.end=0.1", "time.output_interval=0.02", "fluid.threads=1", "probe.0.radius=0.03"]
 
@@ -45,12 +45,7 @@ def max_energy(out):
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--bin", required=True, type=Path)
-    ap.add_argument("--cases", required=True, type=Path)
-    ap.add_argument("--work", required=True, type=Path)
-    a = ap.parse_args()
-    a.work.mkdir(parents=True, exist_ok=True)
+    a = harness.parse_args(__doc__.splitlines()[0])
     case = a.cases / "elastic-tank-roll" / "case.toml"
     failures = []
 

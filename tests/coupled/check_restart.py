@@ -29,7 +29,6 @@ to the last bit at the same thread count (a test asserts it after a kill -9 of e
 turn)."
 """
 
-import argparse
 import json
 import os
 import shutil
@@ -42,6 +41,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+import harness  # tests/coupled/harness.py
 from check_elastic_tank import launch
 
 SETS = ["time.end=0.1", "time.checkpoint_interval=0.02", "time.output_interval=0.01"]
@@ -126,12 +126,7 @@ def wall_is_sum(out):
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--bin", required=True, type=Path)
-    ap.add_argument("--cases", required=True, type=Path)
-    ap.add_argument("--work", required=True, type=Path)
-    a = ap.parse_args()
-    a.work.mkdir(parents=True, exist_ok=True)
+    a = harness.parse_args(__doc__.splitlines()[0])
     case = a.cases / "elastic-tank-hydrostatic" / "case.toml"
     full = a.work / "uninterrupted"
     os.environ["OMP_NUM_THREADS"] = "1"

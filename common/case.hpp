@@ -144,7 +144,8 @@ struct LoadSpec {
 struct StructureParams {
   std::string solver = "beam-fem";      ///< registry name: "beam-fem" | "modal"
   std::string analysis = "transient";   ///< structure-only scenes: "transient" | "static" | "modes"
-  std::string integrator = "newmark";   ///< beam-fem: "newmark" (average acceleration)
+  std::string integrator = "newmark";   ///< beam-fem: "newmark" (average acceleration) | "hht"
+  double hht_alpha = -0.1;              ///< beam-fem "hht": alpha in [-1/3, 0] (0: newmark)
   int modes = 20;                       ///< modal: number of modes kept; also modes written
   double rayleigh_alpha1 = 0.0;         ///< mass-proportional damping [1/s]
   double rayleigh_alpha2 = 0.0;         ///< stiffness-proportional damping [s]

@@ -12,6 +12,15 @@
 //   a_{n+1} = 4/dt^2 (u_{n+1} - u_n) - 4/dt v_n - a_n,   v_{n+1} = v_n + dt/2 (a_n + a_{n+1}).
 // The effective matrix is factorized (SimplicialLDLT) once per distinct dt.
 // f_{n+1} is the load given by the last set_loads() (the window load of the coupling).
+//
+// structure.integrator = "hht": the HHT-alpha method (Hilber, Hughes & Taylor 1977, Earthquake
+// Eng. Struct. Dyn. 5), alpha = structure.hht_alpha in [-1/3, 0], beta = (1 - alpha)^2 / 4,
+// gamma = 1/2 - alpha: M a_{n+1} + (1 + alpha)(C v_{n+1} + K u_{n+1}) - alpha (C v_n + K u_n)
+// = (1 + alpha) f_{n+1} - alpha f_n. Unconditionally stable and second order, it damps the modes
+// with omega dt >> 1 (spectral radius (1 + alpha) / (1 - alpha) there: 0.82 at -0.1, 0.5 at -1/3)
+// and hardly the resolved ones. Why: in the weak coupling a mode the window cannot resolve rings
+// undamped under trapezoidal time stepping, and the fluid's pressure answering it a window late
+// feeds it (docs/stability.md, "k > 1"). alpha = 0 is the average-acceleration rule above.
 
 #include "structure/frame_solver.hpp"
 
@@ -44,6 +53,8 @@ private:
   FrameModel model_;
   SparseMatrix c_;
   Eigen::VectorXd u_, v_, a_, f_;  // reduced
+  Eigen::VectorXd f_old_;           // hht: the load of the last step, f_n (reduced)
+  double alpha_ = 0.0;              // hht alpha (0: average acceleration)
   NodalState state_;
   double factored_dt_ = 0.0;
   Eigen::SimplicialLDLT<SparseMatrix> effective_;

@@ -8,7 +8,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <tuple>
 #include <cstdio>
 
 using namespace fsi;
@@ -244,5 +246,66 @@ TEST(Dynamics, FreeFreeBeamAcceleratesAsARigidBody) {
     std::printf("[ measured ] %s: free-free centre of mass %.9e m, F t^2/2m %.9e m\n", name.c_str(),
                 com, expected);
     EXPECT_NEAR(com, expected, 1e-9 * expected) << name;
+  }
+}
+
+// structure.integrator = "hht" (HHT-alpha, Hilber, Hughes & Taylor 1977) in beam-fem:
+// - alpha = 0 is the average-acceleration rule: the same steps to the last bit;
+// - a resolved mode keeps its energy: from the first mode at dt = T1 / 50, undamped, alpha = -0.1,
+//   it never grows and loses under 1 % over 10 periods (the scheme is second-order accurate, its
+//   dissipation grows with (omega dt)^3 for small omega dt: Hughes, The Finite Element Method,
+//   Sec. 9.3.3);
+// - unresolved modes are damped: from a node-by-node alternating velocity (the mesh's highest
+//   modes, omega dt >> 1 at dt = T1 / 20), undamped, Newmark keeps the energy to 1e-9 while
+//   alpha = -1/3, whose spectral radius there is 1/2 per step (1/4 in energy), leaves under 1 %
+//   after 20 steps.
+TEST(Dynamics, HhtDampsOnlyTheUnresolvedModes) {
+  const FrameModel m = roof();
+  const Modes modes = compute_modes(m, 1);
+  const double T1 = 2 * M_PI / modes.omega_rad_s(0);
+  auto make = [&](const std::string& integrator, double alpha) {
+    StructureParams p;
+    p.integrator = integrator;
+    p.hht_alpha = alpha;
+    return make_structure_solver("beam-fem", m, p);
+  };
+  {
+    auto a = make("newmark", -0.1), b = make("hht", 0.0);
+    start_from_first_mode(*a, modes);
+    start_from_first_mode(*b, modes);
+    for (int n = 0; n < 100; ++n) {
+      a->advance(T1 / 50);
+      b->advance(T1 / 50);
+    }
+    EXPECT_EQ(a->state().displacement, b->state().displacement);
+  }
+  {
+    auto s = make("hht", -0.1);
+    start_from_first_mode(*s, modes);
+    const double e0 = s->energy();
+    double emax = e0;
+    for (int n = 0; n < 500; ++n) {
+      s->advance(T1 / 50);
+      emax = std::max(emax, s->energy());
+    }
+    std::printf("[ measured ] hht -0.1, first mode, dt = T1/50: energy after 10 periods %.6f of the start\n",
+                s->energy() / e0);
+    EXPECT_LE(emax, e0 * (1 + 1e-9));
+    EXPECT_GT(s->energy(), 0.99 * e0);
+  }
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(m.nodal_size());
+  Eigen::VectorXd v0 = zero;
+  for (Eigen::Index i = 1; i < v0.size(); i += 3) v0[i] = (i / 3) % 2 ? 1e-3 : -1e-3;  // y, alternating
+  for (const auto& [integrator, alpha, bound] : {std::tuple{"newmark", 0.0, 1.0}, std::tuple{"hht", -1.0 / 3.0, 0.01}}) {
+    auto s = make(integrator, alpha);
+    s->set_initial_conditions(zero, v0, zero);
+    const double e0 = s->energy();
+    for (int n = 0; n < 20; ++n) s->advance(T1 / 20);
+    std::printf("[ measured ] %s %.3f, alternating velocity, dt = T1/20: energy after 20 steps %.3e of the start\n",
+                integrator, alpha, s->energy() / e0);
+    if (alpha == 0.0)
+      EXPECT_NEAR(s->energy() / e0, 1.0, 1e-9);
+    else
+      EXPECT_LT(s->energy() / e0, bound);
   }
 }

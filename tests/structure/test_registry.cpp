@@ -50,7 +50,7 @@ TEST(Registry, InvalidSolverParametersAreRejected) {
     FAIL();
   } catch (const fsi::Error& e) {
     EXPECT_EQ(std::string(e.what()),
-              "structure.integrator: unknown integrator \"euler\" for beam-fem; valid choices are: newmark");
+              "structure.integrator: unknown integrator \"euler\" for beam-fem; valid choices are: newmark, hht");
   }
   params = StructureParams{};
   params.modes = 0;

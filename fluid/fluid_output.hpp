@@ -31,6 +31,7 @@ private:
   ResultsFile out_;
   std::vector<int> probe_handles_;
   int energy_ = -1;
+  bool elastic_ = false;  ///< coupled scene: the energy probe also holds elastic_work
 };
 
 }  // namespace fsi::fluid

@@ -24,6 +24,7 @@ MpsSolver::MpsSolver(const Case& c, const SolverOptions& opt) : opt_(opt) {
   l0_ = fp_.l0_m;
   rho_ = fp_.density_kg_m3;
   g_ = c.gravity;
+  beams_ = c.coupled();
   FSI_CHECK(dt_ > 0.0, "time.dt must be > 0, got " << dt_);
   FSI_CHECK(rho_ > 0.0, "fluid.density must be > 0, got " << rho_);
   FSI_CHECK(fp_.kinematic_viscosity_m2_s >= 0.0, "fluid.kinematic_viscosity must be >= 0");
@@ -235,12 +236,15 @@ void MpsSolver::correct() {
 void MpsSolver::accumulate_wall_work() {
   const double th = motion_.angle(static_cast<double>(step_ + 1) * dt_);
   const Eigen::Matrix2d R = Eigen::Rotation2Dd(th).toRotationMatrix();
-  double power = 0.0;
+  double power = 0.0, elastic = 0.0;
   const int n = P_.size();
   for (int i = 0; i < n; ++i)
-    if (P_.kind[i] == Kind::Wall && P_.length[i] > 0.0)
+    if (P_.kind[i] == Kind::Wall && P_.length[i] > 0.0) {
       power -= P_.p[i] * P_.length[i] * (R * P_.normal[i]).dot(P_.v[i]);
+      elastic -= P_.p[i] * P_.length[i] * P_.normal[i].dot(P_.v_ext[i]);  // both in the tank frame
+    }
   wall_work_ += dt_ * power;
+  elastic_work_ += dt_ * elastic;
 }
 
 void MpsSolver::step() {
@@ -352,6 +356,7 @@ void MpsSolver::save_state(protocol::Writer& w) const {
   w.f64s(flat(P_.d_ext));
   w.f64s(flat(P_.v_ext));
   w.f64(wall_work_);
+  if (beams_) w.f64(elastic_work_);  // a rigid-wall scene's state is as before session 9
 }
 
 void MpsSolver::restore_state(protocol::Reader& r) {
@@ -369,6 +374,7 @@ void MpsSolver::restore_state(protocol::Reader& r) {
   unflat(r.f64s("d_ext", 2 * n), P_.d_ext);
   unflat(r.f64s("v_ext", 2 * n), P_.v_ext);
   wall_work_ = r.at_end() ? 0.0 : r.f64("wall_work");  // checkpoints before session 6 lack it
+  if (beams_) elastic_work_ = r.at_end() ? 0.0 : r.f64("elastic_work");  // lacking before session 9
   step_ = step;
 }
 

@@ -135,6 +135,11 @@ public:
   /// velocity of the step. The energy budget of `./fsi validate stability`: the fluid's kinetic
   /// plus potential energy may grow by at most this. Zero when no wall moves.
   double wall_work() const { return wall_work_; }
+  /// The part of wall_work() done by the elastic walls' own motion relative to the tank (the
+  /// beams' deformation): the sum of -p L (n . v_ext) dt. A consistent interface gives the beams
+  /// the opposite of this (coupling.h5 `work`); the two not cancelling is energy the coupling
+  /// scheme makes (post/stability.py, "interface energy"). Zero without elastic walls.
+  double elastic_work() const { return elastic_work_; }
 
   const PhaseTimers& timers() const { return timers_; }
   void reset_timers() { timers_.reset(); }
@@ -177,6 +182,8 @@ private:
   Vec2 g_;
   long step_ = 0;
   double wall_work_ = 0.0;    ///< wall_work()
+  double elastic_work_ = 0.0;  ///< elastic_work()
+  bool beams_ = false;          ///< the scene has elastic walls (its state holds elastic_work_)
   bool moving_walls_ = false;  ///< [motion] or elastic walls: boundary kinematics every step
   bool elastic_walls_ = false;  ///< some boundary particles move with a beam: the domain follows
   void update_domain();  ///< the escape guard's box (constructor; every step with elastic walls)

@@ -41,8 +41,10 @@ Reads fluid.h5 (and structure.h5 / coupling.h5 of a coupled run) and checks at e
   structure    the beams' energy at most the work the fluid did on them (coupling.h5), plus
                ENERGY_MARGIN of its largest value (Rayleigh damping only removes energy); not
                checked with structure.gravity on
-  interface    the work of the elastic walls on the fluid plus the fluid's work on the beams (energy
-  energy       made at the interface) at most ENERGY_MARGIN of the larger (scenes without motion)
+  interface    the work of the elastic walls on the fluid (fluid.h5 elastic_work: their motion
+  energy       relative to the tank; before session 9 only scenes without motion, from wall_work)
+               plus the fluid's work on the beams (energy made at the interface) at most
+               INTERFACE_MARGIN of the largest of the two and the beams' energy
   forces       the fluid's interface force and the force the structure received balance every
                window, to 1e-9 of the largest force
 
@@ -65,6 +67,13 @@ DENSITY_BOUNDS = (0.85, 1.15)
 DENSITY_FLOOR = 0.80      # no interior particle below: the solver's splash threshold beta_low
 DENSITY_OUTLIERS = 1e-3   # the fraction of interior particles allowed below DENSITY_BOUNDS[0]
 ENERGY_MARGIN = 0.05
+# The interface's two sides measure the same work differently: the fluid per step and per particle
+# with its instantaneous pressure (fluid.h5 elastic_work), the coupler per window with the
+# window-mean loads on the nodes (coupling.h5 work); the implicit scheme, which makes no energy
+# once converged, leaves 0.36 J/m of them apart against 4.9 J/m of beam energy (7 %) in the
+# paper's rolling tank at l0 = 0.02 m over 0.3 s, 0.10 J/m (2 %) at k = 20; the weak scheme
+# there makes 408 J/m (docs/stability.md, "Energy made at the interface").
+INTERFACE_MARGIN = 0.10
 FORCE_RTOL = 1e-9
 WORK_RTOL = 0.05
 FLUID, WALL, DUMMY = 0, 1, 2
@@ -155,6 +164,8 @@ def check_fluid(run, rep):
         et, kin, pot = e["time"][()], e["kinetic"][()], e["potential"][()]
         # Runs written by builds before session 6 (or resumed from them) lack or NaN-fill it.
         work = e["wall_work"][()] if "wall_work" in e else np.full_like(et, np.nan)
+        # the elastic walls' part (their motion relative to the tank): coupled runs since session 9
+        elastic = e["elastic_work"][()] if "elastic_work" in e else None
         worst = {"finite": None, "domain": 0, "in-wall": 0, "count": 0, "spacing": math.inf,
                  "density": (math.inf, -math.inf), "density_low": (0.0, 0, 0, None)}
         where = {}
@@ -249,7 +260,7 @@ def check_fluid(run, rep):
         pot_flat = m * g * 0.5 * area / width + m * g * float(lo[1] + 2 * l0)
         if not np.isfinite(work).all():
             print("skip fluid energy: fluid.h5 has no wall work for every output (written by an older build)")
-            return et, work, moving
+            return et, work, moving, elastic
         if moving and rigid and str(attr(f, "motion.kind", "none")) == "roll" and len(ang) == len(times):
             check_wall_work(rep, times, np.array(ang) * rho * l0 * l0, et, work, motion)
         avail = max(pot[0] - pot_flat, 0.0) + max(float(work.max()), 0.0)
@@ -258,7 +269,7 @@ def check_fluid(run, rep):
         rep.check("fluid energy", excess[i] <= ENERGY_MARGIN * avail,
                   f"largest gain over the wall work {excess[i]:.4g} J/m at t = {et[i]:.3f} s, "
                   f"allowed {ENERGY_MARGIN} x {avail:.4g} J/m available")
-    return et, work, moving
+    return et, work, moving, elastic
 
 
 def roll_rate(t, m):
@@ -299,7 +310,7 @@ def check_wall_work(rep, times, ang, et, work, motion, g=9.81):
 
 
 def check_structure(run, rep, wall):
-    """The coupled run's checks; `wall` = check_fluid()'s (times, wall work, moving)."""
+    """The coupled run's checks; `wall` = check_fluid()'s (times, wall work, moving, elastic work)."""
     path = os.path.join(run, "coupling.h5")
     if not os.path.exists(path):
         return
@@ -326,14 +337,18 @@ def check_structure(run, rep, wall):
     # wall_work, which holds only them when the scene has no motion) and the work the fluid does on
     # the beams (coupling.h5) cancel. Both growing is the added-mass instability of a partitioned
     # scheme, seen at the outputs before the fluid's guard stops the run.
-    tf, wf, moving = wall
-    if moving or not np.isfinite(wf).all():
-        print("skip interface energy: the scene moves its rigid walls too (or fluid.h5 has no wall work)")
+    # With elastic_work (coupled runs since session 9) the walls' own part is known even when the
+    # tank moves; before, only scenes without motion, where wall_work is all the elastic walls'.
+    tf, wf, moving, elastic = wall
+    if elastic is not None and np.isfinite(elastic).all():
+        wf = elastic
+    elif moving or not np.isfinite(wf).all():
+        print("skip interface energy: the scene moves its rigid walls too and fluid.h5 has no elastic_work")
         return
     wc = np.interp(tf, t, w)
     made = wf + wc
     j = int(np.argmax(made))
-    scale = ENERGY_MARGIN * max(float(np.abs(wc).max()), float(np.abs(wf).max()), 1e-12)
+    scale = INTERFACE_MARGIN * max(float(np.abs(wc).max()), float(np.abs(wf).max()), float(es.max()), 1e-12)
     rep.check("interface energy", made[j] <= scale,
               f"largest energy made at the interface {made[j]:.4g} J/m at t = {tf[j]:.3f} s (walls on fluid "
               f"{wf[j]:.4g} + fluid on beams {wc[j]:.4g}), allowed {scale:.4g} J/m")

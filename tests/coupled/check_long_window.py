@@ -14,6 +14,8 @@ P1 probe's radius widened to 0.03 m to reach a wall particle at that spacing), t
   - auto, k = 20: must pick the implicit scheme (summary.json choices, the reason naming
     coupling.k), complete, and keep the walls' largest energy at or below E1 (measured: 4.6 J/m
     against 14.2 J/m, ~10 iterations per window).
+post/stability.py's "interface energy" fails the weak k = 1 run (the walls' ringing feeds the
+fluid: measured 125 J/m made by 0.1 s against 11 allowed) and passes the implicit k = 20 one (0.10 J/m).
 The fluid runs on one thread. About 40 s.
 """
 
@@ -21,11 +23,13 @@ import json
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import h5py
 
 import harness  # tests/coupled/harness.py
 
+STABILITY = Path(__file__).resolve().parents[2] / "post" / "stability.py"
 COARSE = ["fluid.l0=0.02", "time.end=0.1", "time.output_interval=0.02", "fluid.threads=1", "probe.0.radius=0.03"]
 
 
@@ -60,6 +64,11 @@ def main():
         sys.exit("FAIL  weak k = 1 did not complete")
     e1 = max_energy(a.work / "weak-k1")
     print(f"ok    weak k = 1 completes; largest structural energy {e1:.3f} J/m (the bound)")
+    # the paper's scheme makes energy at the interface even at k = 1 (docs/stability.md, "Energy
+    # made at the interface"): post/stability.py says so
+    r = subprocess.run(["/usr/bin/python3", str(STABILITY), str(a.work / "weak-k1")], capture_output=True, text=True)
+    line = next((x for x in r.stdout.splitlines() if "interface energy" in x), "")
+    check(r.returncode != 0 and line.startswith("FAIL"), f"weak k = 1 makes energy at the interface: {line}")
 
     p, s = launch(a.bin, case, a.work / "weak-k20", COARSE + ["coupling.k=20"])
     check(p.returncode != 0 and s.get("status") == "failed" and "left the domain" in s.get("error", ""),
@@ -77,6 +86,9 @@ def main():
         its = s.get("figures", {}).get("iterations_mean")
         check(e <= e1, f"auto k = 20 completes; largest structural energy {e:.3f} J/m <= weak k = 1's {e1:.3f} "
                        f"({its} iterations per window)")
+        r = subprocess.run(["/usr/bin/python3", str(STABILITY), str(a.work / "auto-k20")], capture_output=True, text=True)
+        line = next((x for x in r.stdout.splitlines() if "interface energy" in x), "")
+        check(line.startswith("PASS"), f"auto k = 20 makes none: {line}")
     return 1 if failures else 0
 
 

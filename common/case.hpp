@@ -237,8 +237,10 @@ struct AddedMassEstimate {
 std::vector<AddedMassEstimate> added_mass_estimates(const Case& c);
 
 /// Added-mass ratio times coupling.k above which "auto" picks the implicit scheme (measured:
-/// docs/stability.md, "coupling.scheme = auto" and "k > 1").
-constexpr double kAutoImplicitRatio = 50.0;
+/// docs/stability.md, "coupling.scheme = auto"): between the rubber gate's 14, where the weak
+/// scheme holds and makes no energy at the interface, and the paper's tank's 49, where it holds
+/// but makes energy (session 9; 50, the weak scheme's divergence, until then).
+constexpr double kAutoImplicitRatio = 25.0;
 
 /// What coupling.scheme = "auto" resolves to for this scene, and a one-line reason naming the
 /// beam with the largest ratio.

@@ -202,14 +202,18 @@ TEST(CaseReader, AutoSchemeFromAddedMassEstimate) {
   EXPECT_NEAR(est[0].wetted_length_m, 0.356, 1e-3);
   EXPECT_NEAR(est[0].ratio, 998.0 * 0.356 / (1800.0 * 0.004), 0.15);
   EXPECT_EQ(est[1].wetted_length_m, 0.0);
-  EXPECT_EQ(tank.coupling.scheme, "weak");
+  // 49 > 25: the weak scheme holds there but makes energy at the interface (docs/stability.md)
+  EXPECT_EQ(tank.coupling.scheme, "implicit");
   EXPECT_NE(tank.coupling.scheme_reason.find("beam \"right\""), std::string::npos) << tank.coupling.scheme_reason;
   // k steps per window count k times: the paper's tank at k = 2 pumps its walls' energy tenfold
-  // with the weak scheme and diverges at k = 5 (docs/stability.md), so auto goes implicit.
+  // with the weak scheme and diverges at k = 5 (docs/stability.md); the rubber gate (14) at k = 2
+  // is 28 > 25.
   const fsi::Case tank2 = fsi::read_case(src + "/cases/elastic-tank-roll/case.toml",
                                          {"coupling.scheme=auto", "coupling.k=2"});
   EXPECT_EQ(tank2.coupling.scheme, "implicit");
   EXPECT_NE(tank2.coupling.scheme_reason.find("coupling.k = 2"), std::string::npos) << tank2.coupling.scheme_reason;
+  EXPECT_EQ(fsi::read_case(src + "/cases/rubber-gate/case.toml", {"coupling.scheme=auto", "coupling.k=2"}).coupling.scheme,
+            "implicit");
 
   const fsi::Case gate = fsi::read_case(src + "/cases/rubber-gate/case.toml", {"coupling.scheme=auto"});
   const auto g = fsi::added_mass_estimates(gate);

@@ -9,11 +9,9 @@ FluidOutput::FluidOutput(const std::string& path, const Case& scene, const MpsSo
   for (const auto& p : solver.probes()) probe_handles_.push_back(out_.add_probe(p.name(), {{"pressure", "Pa"}}));
   // elastic_work only in coupled scenes: a rigid-wall run's file is as before session 9
   elastic_ = scene.coupled();
-  if (elastic_)
-    energy_ = out_.add_probe("energy", {{"kinetic", "J/m"}, {"potential", "J/m"}, {"wall_work", "J/m"},
-                                        {"elastic_work", "J/m"}});
-  else
-    energy_ = out_.add_probe("energy", {{"kinetic", "J/m"}, {"potential", "J/m"}, {"wall_work", "J/m"}});
+  std::vector<ResultsFile::Quantity> energy = {{"kinetic", "J/m"}, {"potential", "J/m"}, {"wall_work", "J/m"}};
+  if (elastic_) energy.push_back({"elastic_work", "J/m"});
+  energy_ = out_.add_probe("energy", energy);
   out_.define_snapshots(solver.particles().size(), {{"velocity", "m/s", 3},
                                                    {"pressure", "Pa", 1},
                                                    {"kind", "0 fluid, 1 wall, 2 dummy", 1},
@@ -53,10 +51,9 @@ void FluidOutput::snapshot() {
   }
   out_.write_snapshot(solver_.time(), pos, {vel.data(), P.p.data(), kind.data(), surface.data()});
   const auto [kin, pot] = energies();
-  if (elastic_)
-    out_.record(energy_, solver_.time(), {kin, pot, solver_.wall_work(), solver_.elastic_work()});
-  else
-    out_.record(energy_, solver_.time(), {kin, pot, solver_.wall_work()});
+  std::vector<double> energy = {kin, pot, solver_.wall_work()};
+  if (elastic_) energy.push_back(solver_.elastic_work());
+  out_.record(energy_, solver_.time(), energy);
   out_.flush();
 }
 

@@ -218,18 +218,23 @@ def resumed_at(run_dir, summary):
     return fig["resumed_at_step"] * dt
 
 
+def saved_sample(out):
+    """OUT's cost-sample.json (cost_sample()), or None."""
+    try:
+        with open(os.path.join(out, "cost-sample.json")) as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return None
+
+
 def cost_sample(out, span, repeat, bin_dir=BIN):
     """The quiet cost of a completed run with a checkpoint: copies of it continued from that
     checkpoint for `span` simulated seconds, `repeat` times; returns its record (also in
     OUT/cost-sample.json, reused while span and repeat are the same) or None without a checkpoint."""
     path = os.path.join(out, "cost-sample.json")
-    try:
-        with open(path) as f:
-            rec = json.load(f)
-        if rec.get("span_s") == span and rec.get("repeat") == repeat:
-            return rec
-    except (OSError, ValueError):
-        pass
+    rec = saved_sample(out)
+    if rec and rec.get("span_s") == span and rec.get("repeat") == repeat:
+        return rec
     if not os.path.exists(os.path.join(out, "checkpoint", "latest")):
         return None
     with open(os.path.join(out, "summary.json")) as f:
@@ -535,12 +540,8 @@ def main():
                     "load_mean": rec.get("load_mean"),
                     "simulated_time_s": rec["simulated_time_s"],
                     "wall_per_simulated_s": rec["wall_time_s"] / rec["simulated_time_s"]}
-            if rec.get("sample") is None and a.cost_sample is None:  # samples of an earlier call
-                try:
-                    with open(os.path.join(d, "cost-sample.json")) as f:
-                        rec["sample"] = json.load(f)["median_wall_per_simulated_s"]
-                except (OSError, ValueError, KeyError):
-                    pass
+            if rec.get("sample") is None and a.cost_sample is None and (saved := saved_sample(d)):
+                rec["sample"] = saved.get("median_wall_per_simulated_s")  # samples of an earlier call
             if rec.get("sample") is not None:
                 row["sample_wall_per_simulated_s"] = rec["sample"]
             row |= errors(probes(d), ref, period)

@@ -257,6 +257,15 @@ void ResultsFile::define_snapshots(int points, const std::vector<Field>& fields,
     s.snap_pos = g.openDataSet("positions");
     truncate_rows(s.snap_pos, keep);
     for (const auto& f : fields) {
+      if (!g.nameExists(f.name)) {  // a field a newer build writes: NaN in the snapshots before the resume
+        hsize_t fi[2] = {static_cast<hsize_t>(points), static_cast<hsize_t>(f.components)};
+        s.snap_fields.push_back(make_extendible(g, f.name, 3, fi, H5::PredType::NATIVE_DOUBLE, 1));
+        string_attr(s.snap_fields.back(), "unit", f.unit);
+        const std::vector<double> nan(static_cast<std::size_t>(points) * f.components,
+                                      std::numeric_limits<double>::quiet_NaN());
+        for (hsize_t r = 0; r < keep; ++r) append_rows(s.snap_fields.back(), nan.data(), 1, H5::PredType::NATIVE_DOUBLE);
+        continue;
+      }
       s.snap_fields.push_back(g.openDataSet(f.name));
       truncate_rows(s.snap_fields.back(), keep);
     }

@@ -4,6 +4,7 @@ add_library(fsi_fluid
   kernel.cpp
   neighbor_search.cpp
   particle_generation.cpp
+  particles.cpp
   free_surface.cpp
   pressure_poisson.cpp
   ppe_preconditioner.cpp

@@ -33,7 +33,7 @@ inline int apply_collisions(Particles& P, const NeighborList& nl, const Collisio
   for (int i = 0; i < n; ++i) {
     if (P.kind[i] != Kind::Fluid) continue;
     Vec2 acc = Vec2::Zero();
-    for (int k = nl.begin(i); k < nl.end(i); ++k) {
+    for (int k = nl.begin(i); k < nl.end_within(i, cp.distance_m); ++k) {
       const int j = nl.at(k);
       const Vec2 r = P.x[j] - P.x[i];
       const double r2 = r.squaredNorm();

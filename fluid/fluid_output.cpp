@@ -15,7 +15,8 @@ FluidOutput::FluidOutput(const std::string& path, const Case& scene, const MpsSo
   out_.define_snapshots(solver.particles().size(), {{"velocity", "m/s", 3},
                                                    {"pressure", "Pa", 1},
                                                    {"kind", "0 fluid, 1 wall, 2 dummy", 1},
-                                                   {"free_surface", "1", 1}});
+                                                   {"free_surface", "1", 1},
+                                                   {"id", "generation index (slots are reordered)", 1}});
 }
 
 void FluidOutput::sample_probes() {
@@ -40,7 +41,7 @@ std::pair<double, double> FluidOutput::energies() const {
 void FluidOutput::snapshot() {
   const auto& P = solver_.particles();
   const std::size_t n = static_cast<std::size_t>(P.size());
-  std::vector<double> pos(2 * n), vel(3 * n, 0.0), kind(n), surface(n);
+  std::vector<double> pos(2 * n), vel(3 * n, 0.0), kind(n), surface(n), id(n);
   for (std::size_t i = 0; i < n; ++i) {
     pos[2 * i] = P.x[i].x();
     pos[2 * i + 1] = P.x[i].y();
@@ -48,8 +49,9 @@ void FluidOutput::snapshot() {
     vel[3 * i + 1] = P.v[i].y();
     kind[i] = static_cast<double>(P.kind[i]);
     surface[i] = P.surface[i];
+    id[i] = P.id[i];
   }
-  out_.write_snapshot(solver_.time(), pos, {vel.data(), P.p.data(), kind.data(), surface.data()});
+  out_.write_snapshot(solver_.time(), pos, {vel.data(), P.p.data(), kind.data(), surface.data(), id.data()});
   const auto [kin, pot] = energies();
   std::vector<double> energy = {kin, pot, solver_.wall_work()};
   if (elastic_) energy.push_back(solver_.elastic_work());

@@ -13,7 +13,7 @@ void number_density(const std::vector<Vec2>& x, const NeighborList& nl, const Ke
   for (int i = 0; i < np; ++i) {
     if (!has_list[i]) continue;
     double s = 0.0;
-    for (int k = nl.begin(i); k < nl.end(i); ++k) {
+    for (int k = nl.begin(i); k < nl.end_within(i, w.radius()); ++k) {
       const double r2 = (x[nl.at(k)] - x[i]).squaredNorm();
       if (r2 < re2) s += w(std::sqrt(r2));
     }
@@ -37,7 +37,7 @@ void detect_free_surface(const Particles& P, const std::vector<Vec2>& x, const N
       continue;
     }
     Vec2 F = Vec2::Zero();
-    for (int k = nl.begin(i); k < nl.end(i); ++k) {
+    for (int k = nl.begin(i); k < nl.end_within(i, w.radius()); ++k) {
       const int j = nl.at(k);
       const Vec2 r = x[i] - x[j];
       const double r2 = r.squaredNorm();

@@ -50,7 +50,7 @@ public:
     const double pi = phi(i);
     double ref = pi;
     if (kind_ == GradientKind::Min) {
-      for (int k = nl.begin(i); k < nl.end(i); ++k) {
+      for (int k = nl.begin(i); k < nl.end_within(i, w_.radius()); ++k) {
         const int j = nl.at(k);
         if ((x[j] - x[i]).squaredNorm() < re2 && include(j)) ref = std::min(ref, phi(j));
       }
@@ -60,7 +60,7 @@ public:
     Vec2 g = Vec2::Zero();
     Vec2 shift = Vec2::Zero();  // corrected: (p_i - ref) sum w r/|r|^2, left uncorrected
     Eigen::Matrix2d M = Eigen::Matrix2d::Zero();
-    for (int k = nl.begin(i); k < nl.end(i); ++k) {
+    for (int k = nl.begin(i); k < nl.end_within(i, w_.radius()); ++k) {
       const int j = nl.at(k);
       const Vec2 r = x[j] - x[i];
       const double r2 = r.squaredNorm();
@@ -105,7 +105,7 @@ public:
                     Include&& include) const {
     const double re2 = w_.radius() * w_.radius();
     double s = 0.0;
-    for (int k = nl.begin(i); k < nl.end(i); ++k) {
+    for (int k = nl.begin(i); k < nl.end_within(i, w_.radius()); ++k) {
       const int j = nl.at(k);
       const Vec2 r = x[j] - x[i];
       const double r2 = r.squaredNorm();

@@ -31,7 +31,7 @@ public:
     const T phii = phi(i);
     T sum = phii * 0.0;
     const double re2 = w_.radius() * w_.radius();
-    for (int k = nl.begin(i); k < nl.end(i); ++k) {
+    for (int k = nl.begin(i); k < nl.end_within(i, w_.radius()); ++k) {
       const int j = nl.at(k);
       const double r2 = (x[j] - x[i]).squaredNorm();
       if (r2 >= re2 || !include(j)) continue;

@@ -62,6 +62,9 @@ MpsSolver::MpsSolver(const Case& c, const SolverOptions& opt) : opt_(opt) {
   P_ = generate_particles(c, &gen_);
   elastic_walls_ = std::any_of(P_.body.begin(), P_.body.end(), [](int b) { return b >= 0; });
   moving_walls_ = c.motion.active() || elastic_walls_;
+  nfluid_ = P_.count(Kind::Fluid);
+  for (int i = 0; i < P_.size(); ++i)
+    FSI_CHECK((i < nfluid_) == (P_.kind[i] == Kind::Fluid), "particle generation: the fluid particles must come first");
   has_list_.resize(P_.x.size());
   for (int i = 0; i < P_.size(); ++i) has_list_[i] = P_.kind[i] != Kind::Dummy;
 
@@ -86,7 +89,16 @@ void MpsSolver::set_boundary_motion(int i, const Vec2& d_ext, const Vec2& v_ext)
 
 void MpsSolver::search() {
   const double re_max = std::max({fp_.re_number_density, fp_.re_laplacian, fp_.re_gradient, fp_.collision_distance});
-  nl_.build(P_.x, has_list_, (re_max + opt_.neighbor_skin_l0) * l0_);
+  const double radius = (re_max + opt_.neighbor_skin_l0) * l0_;
+  // The inner part of every list (neighbor_search.hpp): the operators of the short radii.
+  const double re_short = std::max({fp_.re_number_density, fp_.re_gradient, fp_.collision_distance});
+  const double inner = re_short < re_max ? (re_short + opt_.neighbor_skin_l0) * l0_ : 0.0;
+  // Fluid particles mix; sorted by cell every few steps their neighbours stay near in memory
+  // (the walls and dummies keep their slots: probes and the coupler's groups index them). Sorted
+  // on the step number alone, so a run continued from a checkpoint sorts at the same steps.
+  if (opt_.reorder_interval > 0 && step_ % opt_.reorder_interval == 0)
+    P_.permute_leading(cell_order(P_.x, nfluid_, radius));
+  nl_.build(P_.x, has_list_, radius, inner);
 }
 
 void MpsSolver::explicit_part() {
@@ -155,7 +167,7 @@ void MpsSolver::assemble_ppe() {
       } else {
         Vec2 s = Vec2::Zero();
         double ws = 0.0;
-        for (int k = nl_.begin(i); k < nl_.end(i); ++k) {
+        for (int k = nl_.begin(i); k < nl_.end_within(i, w_n_.radius()); ++k) {
           const int j = nl_.at(k);
           if (P_.kind[j] != Kind::Fluid) continue;
           const double r2 = (P_.x[j] - P_.x[i]).squaredNorm();
@@ -185,7 +197,7 @@ void MpsSolver::mark_dry_walls() {
   for (int i = 0; i < n; ++i) {
     if (P_.kind[i] != Kind::Wall) continue;
     bool wet = false, any = false;  // any: a fluid particle within re_n (else dry even if n >= beta n0)
-    for (int k = nl_.begin(i); k < nl_.end(i) && !wet; ++k) {
+    for (int k = nl_.begin(i); k < nl_.end_within(i, w_n_.radius()) && !wet; ++k) {
       const int j = nl_.at(k);
       if (P_.kind[j] != Kind::Fluid) continue;
       const double r2 = (P_.x[j] - P_.x[i]).squaredNorm();
@@ -346,6 +358,9 @@ void unflat(const std::vector<double>& in, std::vector<Vec2>& v) {
 }  // namespace
 
 void MpsSolver::save_state(protocol::Writer& w) const {
+  // Format 2 (session 10): a negative version number first (an older state starts with its step,
+  // >= 0), then the particle ids after v_ext (the fluid slots are reordered in memory).
+  w.i64(-kStateFormat);
   w.i64(step_);
   w.i64(P_.size());
   w.f64s(flat(P_.x));
@@ -355,12 +370,17 @@ void MpsSolver::save_state(protocol::Writer& w) const {
   w.f64s(std::vector<double>(P_.surface.begin(), P_.surface.end()));
   w.f64s(flat(P_.d_ext));
   w.f64s(flat(P_.v_ext));
+  w.f64s(std::vector<double>(P_.id.begin(), P_.id.end()));
   w.f64(wall_work_);
   if (beams_) w.f64(elastic_work_);  // a rigid-wall scene's state is as before session 9
 }
 
 void MpsSolver::restore_state(protocol::Reader& r) {
-  const long step = r.i64("step");
+  long step = r.i64("step");
+  const long format = step < 0 ? -step : 1;
+  FSI_CHECK(format <= kStateFormat, "fluid checkpoint: state format " << format << ", this fsi-fluid reads up to "
+                                                                     << kStateFormat << " (a newer build wrote it)");
+  if (format >= 2) step = r.i64("step");
   const long n = r.i64("particles");
   FSI_CHECK(n == P_.size(), "fluid checkpoint: " << n << " particles, this scene generates " << P_.size()
                                                  << " (was the case changed since the checkpoint?)");
@@ -373,6 +393,15 @@ void MpsSolver::restore_state(protocol::Reader& r) {
   for (long i = 0; i < n; ++i) P_.surface[i] = surface[i] != 0.0;
   unflat(r.f64s("d_ext", 2 * n), P_.d_ext);
   unflat(r.f64s("v_ext", 2 * n), P_.v_ext);
+  if (format >= 2) {
+    const auto id = r.f64s("id", n);
+    for (long i = 0; i < n; ++i) {
+      FSI_CHECK(id[i] >= 0 && id[i] < n, "fluid checkpoint: field id[" << i << "] = " << id[i] << " is not a particle");
+      P_.id[i] = static_cast<int>(id[i]);
+    }
+  } else {  // format 1 predates the reordering: every particle in its generation slot
+    for (long i = 0; i < n; ++i) P_.id[i] = static_cast<int>(i);
+  }
   wall_work_ = r.at_end() ? 0.0 : r.f64("wall_work");  // checkpoints before session 6 lack it
   if (beams_) elastic_work_ = r.at_end() ? 0.0 : r.f64("elastic_work");  // lacking before session 9
   step_ = step;

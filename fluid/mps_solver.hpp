@@ -84,6 +84,9 @@ struct SolverOptions {
   bool ppe_hydrostatic_ghost = false;  ///< PpeParams::hydrostatic_ghost (pressure_poisson.hpp)
   bool record_probes = true;       ///< append a probe sample after every step
   double shifting_coefficient = 0.0;  ///< particle_shifting.hpp A (velocity-scaled; B is fluid.shifting)
+  /// Every this many steps the fluid particles are sorted by cell in memory (0: never), so that a
+  /// particle's neighbours stay near it in memory as the flow mixes them (docs/performance.md).
+  int reorder_interval = 50;
 
   /// Neumann dummies, hydrostatic ghost, compression-only density term, renormalised gradient,
   /// dry walls, no clamp: with the "difference" gradient and no shifting, still water on the
@@ -200,6 +203,8 @@ private:
   PressurePoisson ppe_;
   NeighborList nl_;
   std::vector<std::uint8_t> has_list_;
+  static constexpr long kStateFormat = 2;  ///< save_state's layout (restore_state reads 1 and 2)
+  int nfluid_ = 0;  ///< the fluid particles are slots [0, nfluid_) (generation puts them first)
   std::vector<Vec2> scratch_;
   std::vector<double> source_;
   std::vector<Vec2> urow_, nlab_;

@@ -10,11 +10,15 @@
 namespace fsi::fluid {
 
 void NeighborList::build(const std::vector<Eigen::Vector2d>& x, const std::vector<std::uint8_t>& wants_list,
-                         double radius_m) {
+                         double radius_m, double inner_radius_m) {
   FSI_CHECK(radius_m > 0.0, "neighbour search radius must be > 0");
+  FSI_CHECK(inner_radius_m >= 0.0 && inner_radius_m <= radius_m, "neighbour search inner radius "
+                                                                     << inner_radius_m << " not in [0, " << radius_m << "]");
   radius_ = radius_m;
+  inner_ = inner_radius_m > 0.0 ? inner_radius_m : radius_m;
   const int n = static_cast<int>(x.size());
   offsets_.assign(static_cast<std::size_t>(n) + 1, 0);
+  mid_.assign(static_cast<std::size_t>(n), 0);
   indices_.clear();
   if (n == 0) return;
 
@@ -50,38 +54,63 @@ void NeighborList::build(const std::vector<Eigen::Vector2d>& x, const std::vecto
     for (int i = 0; i < n; ++i) sorted_[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_of_[i])]++)] = i;
   }
 
-  // Per-thread contiguous chunks (static schedule) -> concatenated in thread order.
+  // Per-thread contiguous chunks (static schedule) -> concatenated in thread order. Each
+  // candidate is written to both parts and kept by advancing the cursor of its part: no branch on
+  // the distance, which is unpredictable once the flow has mixed the particles.
   const double r2max = h * h;
+  const double r2in = inner_ * inner_;
   const int nt = omp_get_max_threads();
-  thread_buf_.resize(static_cast<std::size_t>(nt));
-  thread_cnt_.resize(static_cast<std::size_t>(nt));
+  for (auto* v : {&thread_buf_, &thread_cnt_, &thread_mid_, &thread_in_, &thread_out_}) v->resize(static_cast<std::size_t>(nt));
   std::vector<int> chunk_begin(static_cast<std::size_t>(nt) + 1, 0);
   for (int t = 0; t <= nt; ++t) chunk_begin[static_cast<std::size_t>(t)] = static_cast<int>((long)n * t / nt);
 
 #pragma omp parallel num_threads(nt)
   {
-    const int t = omp_get_thread_num();
-    auto& buf = thread_buf_[static_cast<std::size_t>(t)];
-    auto& cnt = thread_cnt_[static_cast<std::size_t>(t)];
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    auto& buf = thread_buf_[t];
+    auto& cnt = thread_cnt_[t];
+    auto& mid = thread_mid_[t];
+    auto& in = thread_in_[t];
+    auto& out = thread_out_[t];
     buf.clear();
     cnt.clear();
-    for (int i = chunk_begin[static_cast<std::size_t>(t)]; i < chunk_begin[static_cast<std::size_t>(t) + 1]; ++i) {
+    mid.clear();
+    for (int i = chunk_begin[t]; i < chunk_begin[t + 1]; ++i) {
       const std::size_t before = buf.size();
+      int kept_in = 0;
       if (wants_list[static_cast<std::size_t>(i)]) {
         const Eigen::Vector2d xi = x[static_cast<std::size_t>(i)];
         long cx, cy;
         cell_xy(xi, cx, cy);
-        for (long yy = std::max(0L, cy - 1); yy <= std::min(ny - 1, cy + 1); ++yy)
-          for (long xx = std::max(0L, cx - 1); xx <= std::min(nx - 1, cx + 1); ++xx) {
-            const std::size_t c = static_cast<std::size_t>(yy * nx + xx);
-            for (int k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
-              const int j = sorted_[static_cast<std::size_t>(k)];
-              if (j == i) continue;
-              if ((x[static_cast<std::size_t>(j)] - xi).squaredNorm() < r2max) buf.push_back(j);
-            }
+        const long y0 = std::max(0L, cy - 1), y1 = std::min(ny - 1, cy + 1);
+        const long x0 = std::max(0L, cx - 1), x1 = std::min(nx - 1, cx + 1);
+        std::size_t cand = 0;
+        for (long yy = y0; yy <= y1; ++yy)
+          cand += static_cast<std::size_t>(cell_start_[static_cast<std::size_t>(yy * nx + x1) + 1] -
+                                           cell_start_[static_cast<std::size_t>(yy * nx + x0)]);
+        if (in.size() < cand) in.resize(cand), out.resize(cand);
+        int ni = 0, no = 0;
+        for (long yy = y0; yy <= y1; ++yy) {
+          // the three cells of a row are contiguous in the sorted order
+          const int k0 = cell_start_[static_cast<std::size_t>(yy * nx + x0)];
+          const int k1 = cell_start_[static_cast<std::size_t>(yy * nx + x1) + 1];
+          for (int k = k0; k < k1; ++k) {
+            const int j = sorted_[static_cast<std::size_t>(k)];
+            const double r2 = (x[static_cast<std::size_t>(j)] - xi).squaredNorm();
+            const bool keep = (j != i) & (r2 < r2max);
+            const bool inner = r2 < r2in;
+            in[static_cast<std::size_t>(ni)] = j;
+            out[static_cast<std::size_t>(no)] = j;
+            ni += static_cast<int>(keep & inner);
+            no += static_cast<int>(keep & !inner);
           }
+        }
+        buf.insert(buf.end(), in.begin(), in.begin() + ni);
+        buf.insert(buf.end(), out.begin(), out.begin() + no);
+        kept_in = ni;
       }
       cnt.push_back(static_cast<int>(buf.size() - before));
+      mid.push_back(kept_in);
     }
   }
   std::size_t total = 0;
@@ -92,8 +121,11 @@ void NeighborList::build(const std::vector<Eigen::Vector2d>& x, const std::vecto
   for (int t = 0; t < nt; ++t) {
     const auto& buf = thread_buf_[static_cast<std::size_t>(t)];
     std::copy(buf.begin(), buf.end(), indices_.begin() + static_cast<long>(pos));
-    for (int c : thread_cnt_[static_cast<std::size_t>(t)]) {
-      offsets_[static_cast<std::size_t>(i) + 1] = offsets_[static_cast<std::size_t>(i)] + c;
+    const auto& cnt = thread_cnt_[static_cast<std::size_t>(t)];
+    const auto& mid = thread_mid_[static_cast<std::size_t>(t)];
+    for (std::size_t q = 0; q < cnt.size(); ++q) {
+      offsets_[static_cast<std::size_t>(i) + 1] = offsets_[static_cast<std::size_t>(i)] + cnt[q];
+      mid_[static_cast<std::size_t>(i)] = offsets_[static_cast<std::size_t>(i)] + mid[q];
       ++i;
     }
     pos += buf.size();

@@ -7,6 +7,12 @@
 // The lists are stored in CSR form (offsets/indices) and contain every j != i with
 // |x_j - x_i| < radius. Only particles with `wants_list[i] != 0` get a list (dummy particles
 // need none); all particles are candidates.
+// With an inner radius, each list holds its pairs closer than it first and the others after
+// (each part in the order above): an operator of a shorter radius (number density, gradient,
+// free surface, shifting, collisions at 2.1 l0 against the Laplacian's 3.1) reads only the first
+// part, end_within(i, its radius), ~15 pairs instead of ~34 at the defaults. Its own radius test
+// then passes for most of them: in a mixed flow (particles no longer on the lattice) the test on
+// the full list is a coin toss the branch predictor loses (docs/performance.md, session 10).
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -17,26 +23,35 @@ namespace fsi::fluid {
 class NeighborList {
 public:
   /// Builds the lists. radius_m > 0; positions must be finite (the solver's guard runs first).
+  /// inner_radius_m in (0, radius_m): split every list at it (see header); 0: no split.
   void build(const std::vector<Eigen::Vector2d>& x, const std::vector<std::uint8_t>& wants_list,
-             double radius_m);
+             double radius_m, double inner_radius_m = 0.0);
 
   double radius() const { return radius_; }
   int begin(int i) const { return offsets_[static_cast<std::size_t>(i)]; }
   int end(int i) const { return offsets_[static_cast<std::size_t>(i) + 1]; }
   int at(int k) const { return indices_[static_cast<std::size_t>(k)]; }
   int count(int i) const { return end(i) - begin(i); }
+  /// End of the pairs an operator of radius r_m needs: the inner part when r_m <= the inner
+  /// radius (the skin between the two is the same as the whole list's), else the whole list.
+  int end_within(int i, double r_m) const {
+    return r_m <= inner_ ? mid_[static_cast<std::size_t>(i)] : offsets_[static_cast<std::size_t>(i) + 1];
+  }
+  double inner_radius() const { return inner_; }
   std::size_t total() const { return indices_.size(); }
   std::size_t memory_bytes() const {
-    return (offsets_.capacity() + indices_.capacity() + cell_start_.capacity() + sorted_.capacity()) *
+    return (offsets_.capacity() + indices_.capacity() + mid_.capacity() + cell_start_.capacity() + sorted_.capacity()) *
            sizeof(int);
   }
 
 private:
   double radius_ = 0.0;
-  std::vector<int> offsets_, indices_;
+  double inner_ = 0.0;
+  std::vector<int> offsets_, indices_, mid_;
   std::vector<int> cell_start_, sorted_, cell_of_;
   std::vector<std::vector<int>> thread_buf_;
-  std::vector<std::vector<int>> thread_cnt_;
+  std::vector<std::vector<int>> thread_cnt_, thread_mid_;
+  std::vector<std::vector<int>> thread_in_, thread_out_;  // one particle's two parts
 };
 
 }  // namespace fsi::fluid

@@ -46,7 +46,7 @@ inline void apply_shifting(Particles& P, const NeighborList& nl, const Kernel& w
   for (int i = 0; i < np; ++i) {
     if (P.kind[i] != Kind::Fluid) continue;
     Vec2 g = Vec2::Zero();
-    for (int k = nl.begin(i); k < nl.end(i); ++k) {
+    for (int k = nl.begin(i); k < nl.end_within(i, w.radius()); ++k) {
       const int j = nl.at(k);
       const Vec2 r = P.x[j] - P.x[i];
       const double r2 = r.squaredNorm();

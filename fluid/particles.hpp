@@ -53,6 +53,10 @@ struct Particles {
   std::vector<Vec2> d_ext;            ///< displacement from x_ref [m]
   std::vector<Vec2> v_ext;            ///< velocity relative to the tank [m/s]
 
+  /// Generation index: the solver reorders the fluid particles in memory (MpsSolver, spatial
+  /// sort), so a particle's slot changes while its id stays; snapshots write it ("id").
+  std::vector<int> id;
+
   int size() const { return static_cast<int>(x.size()); }
   bool is_fluid(int i) const { return kind[static_cast<std::size_t>(i)] == Kind::Fluid; }
   /// Takes part in the PPE (fluid or wall layer).
@@ -74,8 +78,13 @@ struct Particles {
     body.push_back(-1);
     d_ext.push_back(Vec2::Zero());
     v_ext.push_back(Vec2::Zero());
+    id.push_back(size() - 1);
     return size() - 1;
   }
+
+  /// Moves particle order[k] to slot k for k < order.size(); the slots from order.size() on keep
+  /// their particles (order must be a permutation of [0, order.size())).
+  void permute_leading(const std::vector<int>& order);
 
   int count(Kind k) const {
     int c = 0;
@@ -83,5 +92,12 @@ struct Particles {
     return c;
   }
 };
+
+/// Indices 0..count-1 sorted by the square cell of side `cell` [m] their position falls in, cells
+/// row by row (y, then x) over the box of all of x, stable within a cell: the order that keeps
+/// neighbours near in memory. With NeighborList's grid (the same box and cell = its radius) a
+/// list built right after the sort visits the sorted particles in increasing index, so the PPE
+/// rows assembled from it need almost no sorting.
+std::vector<int> cell_order(const std::vector<Vec2>& x, int count, double cell);
 
 }  // namespace fsi::fluid

@@ -54,7 +54,7 @@ void PressurePoisson::assemble(const Particles& P, const std::vector<Vec2>& x, c
     const int i = particle_of_[r];
     int c = 1;
     std::uint8_t ts = 0;
-    for (int k = nl.begin(i); k < nl.end(i); ++k) {
+    for (int k = nl.begin(i); k < nl.end_within(i, lap_.kernel().radius()); ++k) {
       const int j = nl.at(k);
       if (!P.in_ppe(j) || out(j) || (x[j] - x[i]).squaredNorm() >= re2) continue;
       if (row_of_[j] >= 0)
@@ -87,7 +87,7 @@ void PressurePoisson::assemble(const Particles& P, const std::vector<Vec2>& x, c
     ++pos;
     double all = 0.0;    // sum of a_ij over every neighbour, dummies included
     double extra = 0.0;  // dummy terms a_id (p_d - p_i) with p_d - p_i = rho g.(x_d - x_i)
-    for (int k = nl.begin(i); k < nl.end(i); ++k) {
+    for (int k = nl.begin(i); k < nl.end_within(i, lap_.kernel().radius()); ++k) {
       const int j = nl.at(k);
       const double r2 = (x[j] - x[i]).squaredNorm();
       if (r2 >= re2 || out(j)) continue;
@@ -131,19 +131,20 @@ void PressurePoisson::assemble(const Particles& P, const std::vector<Vec2>& x, c
   }
 
   // Groups of unknowns without free-surface contact: flood fill from touching rows.
+  // Every row is pushed once (marked when pushed); the push is branch-free (written, then kept
+  // by advancing the top only if new): in a mixed flow "is it new" is unpredictable.
   std::vector<std::uint8_t> reached(touches_surface_);
-  std::vector<int> stack;
+  std::vector<int> stack(static_cast<std::size_t>(nu) + 1);
+  int top = 0;
   for (int r = 0; r < nu; ++r)
-    if (reached[r]) stack.push_back(r);
-  while (!stack.empty()) {
-    const int r = stack.back();
-    stack.pop_back();
+    if (reached[r]) stack[top++] = r;
+  while (top > 0) {
+    const int r = stack[--top];
     for (int k = outer[r]; k < outer[r + 1]; ++k) {
       const int c = inner[k];
-      if (!reached[c]) {
-        reached[c] = 1;
-        stack.push_back(c);
-      }
+      stack[top] = c;
+      top += 1 - reached[c];
+      reached[c] = 1;
     }
   }
   isolated_ = 0;

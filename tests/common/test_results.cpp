@@ -6,6 +6,7 @@
 #include "common/summary.hpp"
 
 #include <H5Cpp.h>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <gtest/gtest.h>
@@ -54,6 +55,44 @@ TEST(Results, ProbesSnapshotsAndCaseAttributes) {
   EXPECT_NE(xdmf.find("CollectionType=\"Temporal\""), std::string::npos);
   EXPECT_NE(xdmf.find("structure.h5:/snapshots/positions"), std::string::npos);
   EXPECT_NE(xdmf.find("<Time Value=\"2.5\"/>"), std::string::npos);
+}
+
+// Resuming a run written by an older build that lacked a snapshot field (fsi-fluid's "id",
+// session 10): the field is created, NaN in the snapshots kept from before the resume, and the
+// resumed snapshots carry its values; the old field's kept rows are untouched.
+TEST(Results, ResumeAddsANewerSnapshotField) {
+  const fs::path dir = fs::temp_directory_path() / "fsi-test-results-newfield";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fsi::Case c = fsi::read_case_text("name = \"r\"\n[time]\ndt = 0.5\nend = 2.5\noutput_interval = 0.5\n", "x.toml");
+  const std::string path = (dir / "fluid.h5").string();
+  std::vector<double> pos{0, 0, 1, 0}, a{1, 2}, b{7, 8};
+  {
+    fsi::ResultsFile f(path, c, "fluid");
+    f.define_snapshots(2, {{"a", "1", 1}});
+    f.write_snapshot(0.0, pos, {a.data()});
+    f.write_snapshot(0.5, pos, {a.data()});
+  }
+  {
+    fsi::ResultsFile f(path, c, "fluid", 0.5);
+    f.define_snapshots(2, {{"a", "1", 1}, {"b", "1", 1}});
+    f.write_snapshot(1.0, pos, {a.data(), b.data()});
+  }
+  H5::H5File f(path, H5F_ACC_RDONLY);
+  EXPECT_EQ(read_1d(f, "/snapshots/time"), (std::vector<double>{0, 0.5, 1.0}));
+  H5::DataSet ds = f.openDataSet("/snapshots/b");
+  hsize_t dims[3] = {0, 0, 0};
+  ASSERT_EQ(ds.getSpace().getSimpleExtentDims(dims), 3);
+  ASSERT_EQ(dims[0], 3u);
+  ASSERT_EQ(dims[1], 2u);
+  std::vector<double> v(6);
+  ds.read(v.data(), H5::PredType::NATIVE_DOUBLE);
+  EXPECT_TRUE(std::isnan(v[0]) && std::isnan(v[3]));
+  EXPECT_EQ(v[4], 7.0);
+  EXPECT_EQ(v[5], 8.0);
+  std::vector<double> va(6);
+  f.openDataSet("/snapshots/a").read(va.data(), H5::PredType::NATIVE_DOUBLE);
+  EXPECT_EQ(va, (std::vector<double>{1, 2, 1, 2, 1, 2}));
 }
 
 TEST(Summary, WritesJsonAtomically) {

@@ -50,3 +50,49 @@ TEST(NeighborSearch, SameListsForAnyThreadCount) {
     for (int k = a.begin(i); k < a.end(i); ++k) ASSERT_EQ(a.at(k), b.at(k));
   }
 }
+
+// Split lists (session 10): the pairs closer than the inner radius first, the others after, the
+// union the same as unsplit; end_within picks the inner part for an operator radius up to the
+// inner radius and the whole list beyond; the split is the same for any thread count.
+TEST(NeighborSearch, InnerPartHoldsExactlyTheCloserPairs) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(0.0, 0.6);
+  std::vector<Vec2> x(2500);
+  for (auto& p : x) p = Vec2(U(rng), 0.5 * U(rng));
+  std::vector<std::uint8_t> wants(x.size(), 1);
+  for (std::size_t i = 0; i < x.size(); i += 5) wants[i] = 0;
+  const double r = 0.04, rin = 0.027;
+  const int saved = omp_get_max_threads();
+  NeighborList whole, split, split2;
+  whole.build(x, wants, r);
+  omp_set_num_threads(1);
+  split.build(x, wants, r, rin);
+  omp_set_num_threads(std::max(2, saved));
+  split2.build(x, wants, r, rin);
+  omp_set_num_threads(saved);
+  long inner_pairs = 0;
+  for (int i = 0; i < static_cast<int>(x.size()); ++i) {
+    ASSERT_EQ(split.count(i), whole.count(i));
+    const int mid = split.end_within(i, rin);
+    EXPECT_EQ(split.end_within(i, 0.5 * rin), mid);
+    EXPECT_EQ(split.end_within(i, 1.01 * rin), split.end(i));
+    EXPECT_EQ(whole.end_within(i, rin), whole.end(i));
+    EXPECT_EQ(split2.end_within(i, rin), mid);
+    for (int k = split.begin(i); k < split.end(i); ++k) {
+      ASSERT_EQ(split2.at(k), split.at(k));
+      const double d = (x[split.at(k)] - x[i]).norm();
+      if (k < mid)
+        ASSERT_LT(d, rin) << "particle " << i;
+      else
+        ASSERT_GE(d, rin) << "particle " << i;
+    }
+    inner_pairs += mid - split.begin(i);
+    std::vector<int> a(whole.count(i)), b(split.count(i));
+    for (int k = 0; k < whole.count(i); ++k) a[k] = whole.at(whole.begin(i) + k), b[k] = split.at(split.begin(i) + k);
+    std::sort(a.begin(), a.end());
+    std::sort(b.begin(), b.end());
+    ASSERT_EQ(a, b) << "particle " << i;
+  }
+  EXPECT_GT(inner_pairs, 0);
+  EXPECT_LT(inner_pairs, static_cast<long>(split.total()));
+}

@@ -134,3 +134,48 @@ TEST(Guards, DomainFollowsDisplacedWalls) {
   s.step();
   EXPECT_NEAR(s.domain_max().x(), before + 0.05, 1e-12);
 }
+
+// The fluid particles are sorted by cell in memory every SolverOptions::reorder_interval steps
+// (a speed measure, docs/performance.md): a particle's slot changes, its id and its motion do not.
+// Dam break at l0 = 0.01 m, 300 steps of 2e-4 s (0.06 s, the collapse under way), sorted every
+// 50 steps against never sorted: the same particle (by id) at the same place to 1e-9 m (the two
+// differ only in the order of floating-point sums and so in the CG iterates, within the PPE
+// tolerance 1e-8; measured 2e-16 m), and the sort did move particles (the test would otherwise pass
+// trivially).
+TEST(Reordering, SlotsMoveParticlesDoNot) {
+  fsi::Case c = test::dam_break(0.01, 2e-4);
+  SolverOptions never;
+  never.reorder_interval = 0;
+  SolverOptions often;
+  often.reorder_interval = 50;
+  MpsSolver a(c, never), b(c, often);
+  for (int k = 0; k < 300; ++k) {
+    a.step();
+    b.step();
+  }
+  const Particles& A = a.particles();
+  const Particles& B = b.particles();
+  ASSERT_EQ(A.size(), B.size());
+  std::vector<int> slot_of(static_cast<std::size_t>(B.size()), -1);
+  int moved = 0;
+  for (int s = 0; s < B.size(); ++s) {
+    ASSERT_GE(B.id[s], 0);
+    ASSERT_LT(B.id[s], B.size());
+    ASSERT_EQ(slot_of[B.id[s]], -1) << "id " << B.id[s] << " twice";
+    slot_of[B.id[s]] = s;
+    moved += B.id[s] != s;
+    EXPECT_EQ(A.id[s], s);
+  }
+  EXPECT_GT(moved, 100);
+  double worst = 0.0;
+  for (int i = 0; i < A.size(); ++i) {
+    const int s = slot_of[i];
+    ASSERT_EQ(A.kind[i], B.kind[s]);
+    if (!A.is_fluid(i)) {
+      EXPECT_EQ(s, i) << "boundary particles keep their slots";
+    }
+    worst = std::max(worst, (A.x[i] - B.x[s]).norm());
+  }
+  std::printf("reordered %d slots; largest position difference %.3g m\n", moved, worst);
+  EXPECT_LT(worst, 1e-9);
+}

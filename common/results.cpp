@@ -112,6 +112,18 @@ void make_groups(H5::H5File& file, const std::string& path) {
 
 }  // namespace
 
+// An HDF5 error (disk full, a file changed under the run) as one fsi::Error naming the file and
+// the operation; H5::Exception is not a std::exception and would end the program unexplained.
+template <class F>
+auto h5_guard(const std::string& path, const char* what, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const H5::Exception& e) {
+    FSI_FAIL("results file " << path << ": " << what << " failed: " << e.getDetailMsg()
+                             << " (is the disk full, or was the file changed by another program?)");
+  }
+}
+
 struct ResultsFile::Impl {
   std::unique_ptr<H5::H5File> file;
   bool resume = false;
@@ -184,40 +196,42 @@ ResultsFile::~ResultsFile() {
 }
 
 int ResultsFile::add_probe(const std::string& probe, const std::vector<Quantity>& quantities) {
-  if (impl_->resume) {
-    const std::string at = "/probes/" + probe;
-    FSI_CHECK(impl_->file->nameExists(at), "cannot resume " << path_ << ": it has no probe " << at);
-    H5::Group g = impl_->file->openGroup(at);
-    Impl::Probe p;
-    p.time = g.openDataSet("time");
-    const hsize_t keep = rows_until(p.time, impl_->keep_until);
-    truncate_rows(p.time, keep);
-    for (const auto& q : quantities) {
-      if (!g.nameExists(q.name)) {  // a quantity a newer build records: NaN before the resume
-        p.values.push_back(make_extendible(g, q.name, 1, nullptr, H5::PredType::NATIVE_DOUBLE, 4096));
-        string_attr(p.values.back(), "unit", q.unit);
-        const std::vector<double> nan(keep, std::numeric_limits<double>::quiet_NaN());
-        append_rows(p.values.back(), nan.data(), keep, H5::PredType::NATIVE_DOUBLE);
-        continue;
+  return h5_guard(path_, "adding probe", [&] {
+    if (impl_->resume) {
+      const std::string at = "/probes/" + probe;
+      FSI_CHECK(impl_->file->nameExists(at), "cannot resume " << path_ << ": it has no probe " << at);
+      H5::Group g = impl_->file->openGroup(at);
+      Impl::Probe p;
+      p.time = g.openDataSet("time");
+      const hsize_t keep = rows_until(p.time, impl_->keep_until);
+      truncate_rows(p.time, keep);
+      for (const auto& q : quantities) {
+        if (!g.nameExists(q.name)) {  // a quantity a newer build records: NaN before the resume
+          p.values.push_back(make_extendible(g, q.name, 1, nullptr, H5::PredType::NATIVE_DOUBLE, 4096));
+          string_attr(p.values.back(), "unit", q.unit);
+          const std::vector<double> nan(keep, std::numeric_limits<double>::quiet_NaN());
+          append_rows(p.values.back(), nan.data(), keep, H5::PredType::NATIVE_DOUBLE);
+          continue;
+        }
+        p.values.push_back(g.openDataSet(q.name));
+        truncate_rows(p.values.back(), keep);
       }
-      p.values.push_back(g.openDataSet(q.name));
-      truncate_rows(p.values.back(), keep);
+      p.buf_v.resize(quantities.size());
+      impl_->probes.push_back(std::move(p));
+      return static_cast<int>(impl_->probes.size()) - 1;
+    }
+    H5::Group g = impl_->file->createGroup("/probes/" + probe);
+    Impl::Probe p;
+    p.time = make_extendible(g, "time", 1, nullptr, H5::PredType::NATIVE_DOUBLE, 4096);
+    string_attr(p.time, "unit", "s");
+    for (const auto& q : quantities) {
+      p.values.push_back(make_extendible(g, q.name, 1, nullptr, H5::PredType::NATIVE_DOUBLE, 4096));
+      string_attr(p.values.back(), "unit", q.unit);
     }
     p.buf_v.resize(quantities.size());
     impl_->probes.push_back(std::move(p));
     return static_cast<int>(impl_->probes.size()) - 1;
-  }
-  H5::Group g = impl_->file->createGroup("/probes/" + probe);
-  Impl::Probe p;
-  p.time = make_extendible(g, "time", 1, nullptr, H5::PredType::NATIVE_DOUBLE, 4096);
-  string_attr(p.time, "unit", "s");
-  for (const auto& q : quantities) {
-    p.values.push_back(make_extendible(g, q.name, 1, nullptr, H5::PredType::NATIVE_DOUBLE, 4096));
-    string_attr(p.values.back(), "unit", q.unit);
-  }
-  p.buf_v.resize(quantities.size());
-  impl_->probes.push_back(std::move(p));
-  return static_cast<int>(impl_->probes.size()) - 1;
+  });
 }
 
 void ResultsFile::record(int probe, double t, const std::vector<double>& values) {
@@ -230,176 +244,188 @@ void ResultsFile::record(int probe, double t, const std::vector<double>& values)
 
 void ResultsFile::define_snapshots(int points, const std::vector<Field>& fields,
                                    const std::vector<std::array<int, 2>>& segments) {
-  auto& s = *impl_;
-  for (const auto& f : fields)
-    FSI_CHECK(f.components == 1 || f.components == 3,
-              "internal: snapshot field " << f.name << " must have 1 or 3 components (XDMF)");
-  s.snapshots = true;
-  s.points = points;
-  s.fields = fields;
-  s.polyline = !segments.empty();
-  s.segments = segments.size();
-  if (s.resume) {
-    FSI_CHECK(s.file->nameExists("/snapshots"), "cannot resume " << path_ << ": it has no snapshots");
-    H5::Group g = s.file->openGroup("/snapshots");
-    s.snap_time = g.openDataSet("time");
-    const hsize_t keep = rows_until(s.snap_time, s.keep_until);
-    std::vector<double> t(keep);
-    if (keep > 0) {
-      H5::DataSpace fs = s.snap_time.getSpace();
-      const hsize_t zero = 0;
-      fs.selectHyperslab(H5S_SELECT_SET, &keep, &zero);
-      H5::DataSpace ms(1, &keep);
-      s.snap_time.read(t.data(), H5::PredType::NATIVE_DOUBLE, ms, fs);
-    }
-    s.times = t;
-    truncate_rows(s.snap_time, keep);
-    s.snap_pos = g.openDataSet("positions");
-    truncate_rows(s.snap_pos, keep);
-    for (const auto& f : fields) {
-      if (!g.nameExists(f.name)) {  // a field a newer build writes: NaN in the snapshots before the resume
-        hsize_t fi[2] = {static_cast<hsize_t>(points), static_cast<hsize_t>(f.components)};
-        s.snap_fields.push_back(make_extendible(g, f.name, 3, fi, H5::PredType::NATIVE_DOUBLE, 1));
-        string_attr(s.snap_fields.back(), "unit", f.unit);
-        const std::vector<double> nan(static_cast<std::size_t>(points) * f.components,
-                                      std::numeric_limits<double>::quiet_NaN());
-        for (hsize_t r = 0; r < keep; ++r) append_rows(s.snap_fields.back(), nan.data(), 1, H5::PredType::NATIVE_DOUBLE);
-        continue;
+  h5_guard(path_, "defining the snapshots", [&] {
+    auto& s = *impl_;
+    for (const auto& f : fields)
+      FSI_CHECK(f.components == 1 || f.components == 3,
+                "internal: snapshot field " << f.name << " must have 1 or 3 components (XDMF)");
+    s.snapshots = true;
+    s.points = points;
+    s.fields = fields;
+    s.polyline = !segments.empty();
+    s.segments = segments.size();
+    if (s.resume) {
+      FSI_CHECK(s.file->nameExists("/snapshots"), "cannot resume " << path_ << ": it has no snapshots");
+      H5::Group g = s.file->openGroup("/snapshots");
+      s.snap_time = g.openDataSet("time");
+      const hsize_t keep = rows_until(s.snap_time, s.keep_until);
+      std::vector<double> t(keep);
+      if (keep > 0) {
+        H5::DataSpace fs = s.snap_time.getSpace();
+        const hsize_t zero = 0;
+        fs.selectHyperslab(H5S_SELECT_SET, &keep, &zero);
+        H5::DataSpace ms(1, &keep);
+        s.snap_time.read(t.data(), H5::PredType::NATIVE_DOUBLE, ms, fs);
       }
-      s.snap_fields.push_back(g.openDataSet(f.name));
-      truncate_rows(s.snap_fields.back(), keep);
+      s.times = t;
+      truncate_rows(s.snap_time, keep);
+      s.snap_pos = g.openDataSet("positions");
+      truncate_rows(s.snap_pos, keep);
+      for (const auto& f : fields) {
+        if (!g.nameExists(f.name)) {  // a field a newer build writes: NaN in the snapshots before the resume
+          hsize_t fi[2] = {static_cast<hsize_t>(points), static_cast<hsize_t>(f.components)};
+          s.snap_fields.push_back(make_extendible(g, f.name, 3, fi, H5::PredType::NATIVE_DOUBLE, 1));
+          string_attr(s.snap_fields.back(), "unit", f.unit);
+          const std::vector<double> nan(static_cast<std::size_t>(points) * f.components,
+                                        std::numeric_limits<double>::quiet_NaN());
+          for (hsize_t r = 0; r < keep; ++r) append_rows(s.snap_fields.back(), nan.data(), 1, H5::PredType::NATIVE_DOUBLE);
+          continue;
+        }
+        s.snap_fields.push_back(g.openDataSet(f.name));
+        truncate_rows(s.snap_fields.back(), keep);
+      }
+      return;
     }
-    return;
-  }
-  H5::Group g = s.file->createGroup("/snapshots");
-  s.snap_time = make_extendible(g, "time", 1, nullptr, H5::PredType::NATIVE_DOUBLE, 256);
-  string_attr(s.snap_time, "unit", "s");
-  const hsize_t chunk_rows = 1;
-  hsize_t inner[2] = {static_cast<hsize_t>(points), 3};
-  s.snap_pos = make_extendible(g, "positions", 3, inner, H5::PredType::NATIVE_DOUBLE, chunk_rows);
-  string_attr(s.snap_pos, "unit", "m");
-  for (const auto& f : fields) {
-    hsize_t fi[2] = {static_cast<hsize_t>(points), static_cast<hsize_t>(f.components)};
-    s.snap_fields.push_back(
-        make_extendible(g, f.name, 3, fi, H5::PredType::NATIVE_DOUBLE, chunk_rows));
-    string_attr(s.snap_fields.back(), "unit", f.unit);
-  }
-  if (s.polyline) {
-    std::vector<int> topo;
-    for (const auto& e : segments) topo.insert(topo.end(), {e[0], e[1]});
-    hsize_t dims[2] = {segments.size(), 2};
-    H5::DataSpace space(2, dims);
-    g.createDataSet("topology", H5::PredType::NATIVE_INT, space)
-        .write(topo.data(), H5::PredType::NATIVE_INT);
-  }
+    H5::Group g = s.file->createGroup("/snapshots");
+    s.snap_time = make_extendible(g, "time", 1, nullptr, H5::PredType::NATIVE_DOUBLE, 256);
+    string_attr(s.snap_time, "unit", "s");
+    const hsize_t chunk_rows = 1;
+    hsize_t inner[2] = {static_cast<hsize_t>(points), 3};
+    s.snap_pos = make_extendible(g, "positions", 3, inner, H5::PredType::NATIVE_DOUBLE, chunk_rows);
+    string_attr(s.snap_pos, "unit", "m");
+    for (const auto& f : fields) {
+      hsize_t fi[2] = {static_cast<hsize_t>(points), static_cast<hsize_t>(f.components)};
+      s.snap_fields.push_back(
+          make_extendible(g, f.name, 3, fi, H5::PredType::NATIVE_DOUBLE, chunk_rows));
+      string_attr(s.snap_fields.back(), "unit", f.unit);
+    }
+    if (s.polyline) {
+      std::vector<int> topo;
+      for (const auto& e : segments) topo.insert(topo.end(), {e[0], e[1]});
+      hsize_t dims[2] = {segments.size(), 2};
+      H5::DataSpace space(2, dims);
+      g.createDataSet("topology", H5::PredType::NATIVE_INT, space)
+          .write(topo.data(), H5::PredType::NATIVE_INT);
+    }
+  });
 }
 
 void ResultsFile::write_snapshot(double t, const std::vector<double>& positions,
                                  const std::vector<const double*>& field_values) {
-  auto& s = *impl_;
-  FSI_CHECK(s.snapshots, "internal: write_snapshot before define_snapshots");
-  FSI_CHECK(positions.size() == 2 * static_cast<std::size_t>(s.points) &&
-                field_values.size() == s.fields.size(),
-            "internal: snapshot with wrong sizes");
-  std::vector<double> xyz(3 * static_cast<std::size_t>(s.points), 0.0);
-  for (int i = 0; i < s.points; ++i) {
-    xyz[3 * i] = positions[2 * i];
-    xyz[3 * i + 1] = positions[2 * i + 1];
-  }
-  append_rows(s.snap_time, &t, 1, H5::PredType::NATIVE_DOUBLE);
-  append_rows(s.snap_pos, xyz.data(), 1, H5::PredType::NATIVE_DOUBLE);
-  for (std::size_t f = 0; f < s.fields.size(); ++f)
-    append_rows(s.snap_fields[f], field_values[f], 1, H5::PredType::NATIVE_DOUBLE);
-  s.times.push_back(t);
+  h5_guard(path_, "writing a snapshot", [&] {
+    auto& s = *impl_;
+    FSI_CHECK(s.snapshots, "internal: write_snapshot before define_snapshots");
+    FSI_CHECK(positions.size() == 2 * static_cast<std::size_t>(s.points) &&
+                  field_values.size() == s.fields.size(),
+              "internal: snapshot with wrong sizes");
+    std::vector<double> xyz(3 * static_cast<std::size_t>(s.points), 0.0);
+    for (int i = 0; i < s.points; ++i) {
+      xyz[3 * i] = positions[2 * i];
+      xyz[3 * i + 1] = positions[2 * i + 1];
+    }
+    append_rows(s.snap_time, &t, 1, H5::PredType::NATIVE_DOUBLE);
+    append_rows(s.snap_pos, xyz.data(), 1, H5::PredType::NATIVE_DOUBLE);
+    for (std::size_t f = 0; f < s.fields.size(); ++f)
+      append_rows(s.snap_fields[f], field_values[f], 1, H5::PredType::NATIVE_DOUBLE);
+    s.times.push_back(t);
+  });
 }
 
 void ResultsFile::write_array(const std::string& path, const std::vector<double>& data,
                               std::size_t rows, std::size_t cols, const std::string& unit) {
-  FSI_CHECK(data.size() == rows * cols, "internal: write_array size mismatch for " << path);
-  const auto slash = path.find_last_of('/');
-  if (slash != std::string::npos && slash > 0) make_groups(*impl_->file, path.substr(0, slash));
-  hsize_t dims[2] = {rows, cols};
-  H5::DataSpace space(cols == 1 ? 1 : 2, dims);
-  if (impl_->file->nameExists(path)) impl_->file->unlink(path);  // a resumed run rewrites it
-  H5::DataSet ds = impl_->file->createDataSet(path, H5::PredType::NATIVE_DOUBLE, space);
-  ds.write(data.data(), H5::PredType::NATIVE_DOUBLE);
-  string_attr(ds, "unit", unit);
+  h5_guard(path_, "writing an array", [&] {
+    FSI_CHECK(data.size() == rows * cols, "internal: write_array size mismatch for " << path);
+    const auto slash = path.find_last_of('/');
+    if (slash != std::string::npos && slash > 0) make_groups(*impl_->file, path.substr(0, slash));
+    hsize_t dims[2] = {rows, cols};
+    H5::DataSpace space(cols == 1 ? 1 : 2, dims);
+    if (impl_->file->nameExists(path)) impl_->file->unlink(path);  // a resumed run rewrites it
+    H5::DataSet ds = impl_->file->createDataSet(path, H5::PredType::NATIVE_DOUBLE, space);
+    ds.write(data.data(), H5::PredType::NATIVE_DOUBLE);
+    string_attr(ds, "unit", unit);
+  });
 }
 
 void ResultsFile::set_attribute(const std::string& path, const std::string& name,
                                 const std::string& value) {
-  if (path == "/") {
-    H5::Group root = impl_->file->openGroup("/");
-    string_attr(root, name, value);
-  } else {
-    H5::DataSet ds = impl_->file->openDataSet(path);
-    string_attr(ds, name, value);
-  }
+  h5_guard(path_, "setting an attribute", [&] {
+    if (path == "/") {
+      H5::Group root = impl_->file->openGroup("/");
+      string_attr(root, name, value);
+    } else {
+      H5::DataSet ds = impl_->file->openDataSet(path);
+      string_attr(ds, name, value);
+    }
+  });
 }
 
 void ResultsFile::discard_after(double t_s) {
-  for (auto& p : impl_->probes) {
-    std::size_t keep = p.buf_t.size();
-    while (keep > 0 && p.buf_t[keep - 1] > t_s) --keep;
-    p.buf_t.resize(keep);
-    for (auto& v : p.buf_v) v.resize(keep);
-  }
+  h5_guard(path_, "discarding samples after a rewind", [&] {
+    for (auto& p : impl_->probes) {
+      std::size_t keep = p.buf_t.size();
+      while (keep > 0 && p.buf_t[keep - 1] > t_s) --keep;
+      p.buf_t.resize(keep);
+      for (auto& v : p.buf_v) v.resize(keep);
+    }
+  });
 }
 
 void ResultsFile::flush() {
-  auto& s = *impl_;
-  for (auto& p : s.probes) {
-    append_rows(p.time, p.buf_t.data(), p.buf_t.size(), H5::PredType::NATIVE_DOUBLE);
-    for (std::size_t i = 0; i < p.values.size(); ++i)
-      append_rows(p.values[i], p.buf_v[i].data(), p.buf_v[i].size(), H5::PredType::NATIVE_DOUBLE);
-    p.buf_t.clear();
-    for (auto& v : p.buf_v) v.clear();
-  }
-  s.file->flush(H5F_SCOPE_GLOBAL);
-  if (!s.snapshots || s.times.empty()) return;
+  h5_guard(path_, "flushing", [&] {
+    auto& s = *impl_;
+    for (auto& p : s.probes) {
+      append_rows(p.time, p.buf_t.data(), p.buf_t.size(), H5::PredType::NATIVE_DOUBLE);
+      for (std::size_t i = 0; i < p.values.size(); ++i)
+        append_rows(p.values[i], p.buf_v[i].data(), p.buf_v[i].size(), H5::PredType::NATIVE_DOUBLE);
+      p.buf_t.clear();
+      for (auto& v : p.buf_v) v.clear();
+    }
+    s.file->flush(H5F_SCOPE_GLOBAL);
+    if (!s.snapshots || s.times.empty()) return;
 
-  // XDMF sidecar: a temporal collection, each step a hyperslab of the extendible datasets.
-  const std::string h5name = std::filesystem::path(path_).filename().string();
-  const std::size_t n_out = s.times.size();
-  auto slab = [&](const std::string& ds, std::size_t step, int comps) {
-    std::ostringstream os;
-    os << "<DataItem ItemType=\"HyperSlab\" Dimensions=\"" << s.points << " " << comps
-       << "\" Type=\"HyperSlab\">\n"
-       << "  <DataItem Dimensions=\"3 3\" Format=\"XML\">" << step << " 0 0 1 1 1 1 " << s.points
-       << " " << comps << "</DataItem>\n"
-       << "  <DataItem Dimensions=\"" << n_out << " " << s.points << " " << comps
-       << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5name << ":/snapshots/"
-       << ds << "</DataItem>\n</DataItem>\n";
-    return os.str();
-  };
-  std::ostringstream x;
-  x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n<Domain>\n"
-    << "<Grid Name=\"snapshots\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-  for (std::size_t k = 0; k < n_out; ++k) {
-    x << "<Grid Name=\"t" << k << "\" GridType=\"Uniform\">\n<Time Value=\"" << s.times[k]
-      << "\"/>\n";
-    if (s.polyline)
-      x << "<Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" NumberOfElements=\""
-        << s.segments << "\">\n<DataItem Dimensions=\"" << s.segments
-        << " 2\" NumberType=\"Int\" Format=\"HDF\">" << h5name
-        << ":/snapshots/topology</DataItem>\n</Topology>\n";
-    else
-      x << "<Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << s.points << "\"/>\n";
-    x << "<Geometry GeometryType=\"XYZ\">\n" << slab("positions", k, 3) << "</Geometry>\n";
-    for (const auto& f : s.fields)
-      x << "<Attribute Name=\"" << f.name << "\" AttributeType=\""
-        << (f.components == 1 ? "Scalar" : "Vector") << "\" Center=\"Node\">\n"
-        << slab(f.name, k, f.components) << "</Attribute>\n";
-    x << "</Grid>\n";
-  }
-  x << "</Grid>\n</Domain>\n</Xdmf>\n";
-  const std::string xmf = path_.substr(0, path_.size() - 3) + ".xdmf";
-  const std::string tmp = xmf + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << x.str();
-  }
-  std::filesystem::rename(tmp, xmf);
+    // XDMF sidecar: a temporal collection, each step a hyperslab of the extendible datasets.
+    const std::string h5name = std::filesystem::path(path_).filename().string();
+    const std::size_t n_out = s.times.size();
+    auto slab = [&](const std::string& ds, std::size_t step, int comps) {
+      std::ostringstream os;
+      os << "<DataItem ItemType=\"HyperSlab\" Dimensions=\"" << s.points << " " << comps
+         << "\" Type=\"HyperSlab\">\n"
+         << "  <DataItem Dimensions=\"3 3\" Format=\"XML\">" << step << " 0 0 1 1 1 1 " << s.points
+         << " " << comps << "</DataItem>\n"
+         << "  <DataItem Dimensions=\"" << n_out << " " << s.points << " " << comps
+         << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5name << ":/snapshots/"
+         << ds << "</DataItem>\n</DataItem>\n";
+      return os.str();
+    };
+    std::ostringstream x;
+    x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n<Domain>\n"
+      << "<Grid Name=\"snapshots\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+    for (std::size_t k = 0; k < n_out; ++k) {
+      x << "<Grid Name=\"t" << k << "\" GridType=\"Uniform\">\n<Time Value=\"" << s.times[k]
+        << "\"/>\n";
+      if (s.polyline)
+        x << "<Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" NumberOfElements=\""
+          << s.segments << "\">\n<DataItem Dimensions=\"" << s.segments
+          << " 2\" NumberType=\"Int\" Format=\"HDF\">" << h5name
+          << ":/snapshots/topology</DataItem>\n</Topology>\n";
+      else
+        x << "<Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << s.points << "\"/>\n";
+      x << "<Geometry GeometryType=\"XYZ\">\n" << slab("positions", k, 3) << "</Geometry>\n";
+      for (const auto& f : s.fields)
+        x << "<Attribute Name=\"" << f.name << "\" AttributeType=\""
+          << (f.components == 1 ? "Scalar" : "Vector") << "\" Center=\"Node\">\n"
+          << slab(f.name, k, f.components) << "</Attribute>\n";
+      x << "</Grid>\n";
+    }
+    x << "</Grid>\n</Domain>\n</Xdmf>\n";
+    const std::string xmf = path_.substr(0, path_.size() - 3) + ".xdmf";
+    const std::string tmp = xmf + ".tmp";
+    {
+      std::ofstream out(tmp);
+      out << x.str();
+    }
+    std::filesystem::rename(tmp, xmf);
+  });
 }
 
 }  // namespace fsi

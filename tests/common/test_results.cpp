@@ -95,6 +95,36 @@ TEST(Results, ResumeAddsANewerSnapshotField) {
   EXPECT_EQ(va, (std::vector<double>{1, 2, 1, 2, 1, 2}));
 }
 
+// An HDF5 failure inside the writer (here: resuming a file whose snapshot positions were
+// deleted by another program) is one fsi::Error naming the file and the operation, not an
+// H5::Exception that would end the participant with std::terminate (seen in session 10).
+TEST(Results, HdfErrorsBecomeErrorsNamingTheFile) {
+  const fs::path dir = fs::temp_directory_path() / "fsi-test-results-h5error";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fsi::Case c = fsi::read_case_text("name = \"r\"\n[time]\ndt = 0.5\nend = 2.5\noutput_interval = 0.5\n", "x.toml");
+  const std::string path = (dir / "fluid.h5").string();
+  std::vector<double> pos{0, 0, 1, 0}, a{1, 2};
+  {
+    fsi::ResultsFile f(path, c, "fluid");
+    f.define_snapshots(2, {{"a", "1", 1}});
+    f.write_snapshot(0.0, pos, {a.data()});
+  }
+  {
+    H5::H5File f(path, H5F_ACC_RDWR);
+    f.unlink("/snapshots/positions");
+  }
+  fsi::ResultsFile f(path, c, "fluid", 0.0);
+  try {
+    f.define_snapshots(2, {{"a", "1", 1}});
+    FAIL() << "no error";
+  } catch (const fsi::Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(path), std::string::npos) << m;
+    EXPECT_NE(m.find("defining the snapshots"), std::string::npos) << m;
+  }
+}
+
 TEST(Summary, WritesJsonAtomically) {
   const fs::path p = fs::temp_directory_path() / "fsi-test-summary.json";
   fsi::RunSummary s;

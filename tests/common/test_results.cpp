@@ -23,13 +23,20 @@ std::string slurp(const fs::path& p) {
   ss << in.rdbuf();
   return ss.str();
 }
+fs::path fresh_dir(const char* name) {
+  const fs::path dir = fs::temp_directory_path() / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+fsi::Case tiny_case() {
+  return fsi::read_case_text("name = \"r\"\n[time]\ndt = 0.5\nend = 2.5\noutput_interval = 0.5\n", "x.toml");
+}
 }  // namespace
 
 TEST(Results, ProbesSnapshotsAndCaseAttributes) {
-  const fs::path dir = fs::temp_directory_path() / "fsi-test-results";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  const fsi::Case c = fsi::read_case_text("name = \"r\"\n[time]\ndt = 0.5\nend = 2.5\noutput_interval = 0.5\n", "x.toml");
+  const fs::path dir = fresh_dir("fsi-test-results");
+  const fsi::Case c = tiny_case();
   {
     fsi::ResultsFile f((dir / "structure.h5").string(), c, "structure");
     const int p = f.add_probe("S1", {{"displacement", "m"}});
@@ -61,10 +68,8 @@ TEST(Results, ProbesSnapshotsAndCaseAttributes) {
 // session 10): the field is created, NaN in the snapshots kept from before the resume, and the
 // resumed snapshots carry its values; the old field's kept rows are untouched.
 TEST(Results, ResumeAddsANewerSnapshotField) {
-  const fs::path dir = fs::temp_directory_path() / "fsi-test-results-newfield";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  const fsi::Case c = fsi::read_case_text("name = \"r\"\n[time]\ndt = 0.5\nend = 2.5\noutput_interval = 0.5\n", "x.toml");
+  const fs::path dir = fresh_dir("fsi-test-results-newfield");
+  const fsi::Case c = tiny_case();
   const std::string path = (dir / "fluid.h5").string();
   std::vector<double> pos{0, 0, 1, 0}, a{1, 2}, b{7, 8};
   {
@@ -99,10 +104,8 @@ TEST(Results, ResumeAddsANewerSnapshotField) {
 // deleted by another program) is one fsi::Error naming the file and the operation, not an
 // H5::Exception that would end the participant with std::terminate (seen in session 10).
 TEST(Results, HdfErrorsBecomeErrorsNamingTheFile) {
-  const fs::path dir = fs::temp_directory_path() / "fsi-test-results-h5error";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  const fsi::Case c = fsi::read_case_text("name = \"r\"\n[time]\ndt = 0.5\nend = 2.5\noutput_interval = 0.5\n", "x.toml");
+  const fs::path dir = fresh_dir("fsi-test-results-h5error");
+  const fsi::Case c = tiny_case();
   const std::string path = (dir / "fluid.h5").string();
   std::vector<double> pos{0, 0, 1, 0}, a{1, 2};
   {

@@ -3,6 +3,7 @@
 #include <Eigen/IterativeLinearSolvers>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <type_traits>
 
 #include "common/error.hpp"
@@ -87,8 +88,20 @@ void PressurePoisson::assemble(const Particles& P, const std::vector<Vec2>& x, c
     ++pos;
     double all = 0.0;    // sum of a_ij over every neighbour, dummies included
     double extra = 0.0;  // dummy terms a_id (p_d - p_i) with p_d - p_i = rho g.(x_d - x_i)
-    for (int k = nl.begin(i); k < nl.end_within(i, lap_.kernel().radius()); ++k) {
-      const int j = nl.at(k);
+    // The list's two parts (neighbor_search.hpp: inner, then outer) merged by particle index, so
+    // that the columns come nearly in order (rows are numbered in particle order, and the fluid
+    // slots are sorted by the list's own cells): the insertion sort below then has little to do,
+    // where the concatenated parts made it ~9 % of a step late in a roll (docs/performance.md).
+    // The choice of part is made without a branch.
+    const int kend = nl.end_within(i, lap_.kernel().radius());
+    const int kmid = std::min(nl.end_within(i, nl.inner_radius()), kend);
+    for (int ka = nl.begin(i), kb = kmid; ka < kmid || kb < kend;) {
+      const int ja = ka < kmid ? nl.at(ka) : std::numeric_limits<int>::max();
+      const int jb = kb < kend ? nl.at(kb) : std::numeric_limits<int>::max();
+      const bool take_a = ja < jb;
+      const int j = take_a ? ja : jb;
+      ka += static_cast<int>(take_a);
+      kb += static_cast<int>(!take_a);
       const double r2 = (x[j] - x[i]).squaredNorm();
       if (r2 >= re2 || out(j)) continue;
       const double a = lap_.coefficient(std::sqrt(r2));

@@ -67,11 +67,17 @@ void NeighborList::build(const std::vector<Eigen::Vector2d>& x, const std::vecto
 #pragma omp parallel num_threads(nt)
   {
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
-    auto& buf = thread_buf_[t];
-    auto& cnt = thread_cnt_[t];
-    auto& mid = thread_mid_[t];
-    auto& in = thread_in_[t];
-    auto& out = thread_out_[t];
+    // Worked on as this thread's own locals (their storage kept from the last build by swapping):
+    // the vectors' headers side by side in thread_buf_ etc. share cache lines between the threads,
+    // written on every push (false sharing). The search was slower on 2 threads than on 1 (6.3
+    // against 5.2 ms/step, session 10); whether this was why is not measured yet (the machine was
+    // busy with the study when it was changed).
+    std::vector<int> buf, cnt, mid, in, out;
+    buf.swap(thread_buf_[t]);
+    cnt.swap(thread_cnt_[t]);
+    mid.swap(thread_mid_[t]);
+    in.swap(thread_in_[t]);
+    out.swap(thread_out_[t]);
     buf.clear();
     cnt.clear();
     mid.clear();
@@ -112,6 +118,11 @@ void NeighborList::build(const std::vector<Eigen::Vector2d>& x, const std::vecto
       cnt.push_back(static_cast<int>(buf.size() - before));
       mid.push_back(kept_in);
     }
+    buf.swap(thread_buf_[t]);
+    cnt.swap(thread_cnt_[t]);
+    mid.swap(thread_mid_[t]);
+    in.swap(thread_in_[t]);
+    out.swap(thread_out_[t]);
   }
   std::size_t total = 0;
   for (int t = 0; t < nt; ++t) total += thread_buf_[static_cast<std::size_t>(t)].size();

@@ -43,37 +43,31 @@ public:
   GradientKind kind() const { return kind_; }
   const Kernel& kernel() const { return w_; }
 
-  /// <grad phi>_i over the neighbours with include(j).
+  /// <grad phi>_i over the neighbours with include(j). One pass over the neighbours: with
+  /// S = sum w r/|r|^2, sum (phi_j - ref) w r/|r|^2 = sum (phi_j - phi_i) w r/|r|^2 + (phi_i - ref) S,
+  /// so the minimum of "min" is gathered on the way instead of in a first pass.
   template <class Field, class Include>
   Vec2 gradient(int i, const std::vector<Vec2>& x, const NeighborList& nl, Field&& phi, Include&& include) const {
     const double re2 = w_.radius() * w_.radius();
     const double pi = phi(i);
-    double ref = pi;
-    if (kind_ == GradientKind::Min) {
-      for (int k = nl.begin(i); k < nl.end_within(i, w_.radius()); ++k) {
-        const int j = nl.at(k);
-        if ((x[j] - x[i]).squaredNorm() < re2 && include(j)) ref = std::min(ref, phi(j));
-      }
-    } else if (kind_ == GradientKind::Sum) {
-      ref = -pi;
-    }
+    double lowest = pi;
     Vec2 g = Vec2::Zero();
-    Vec2 shift = Vec2::Zero();  // corrected: (p_i - ref) sum w r/|r|^2, left uncorrected
+    Vec2 sum_wr = Vec2::Zero();  // S
     Eigen::Matrix2d M = Eigen::Matrix2d::Zero();
     for (int k = nl.begin(i); k < nl.end_within(i, w_.radius()); ++k) {
       const int j = nl.at(k);
       const Vec2 r = x[j] - x[i];
       const double r2 = r.squaredNorm();
       if (r2 >= re2 || !include(j)) continue;
+      const double pj = phi(j);
+      lowest = std::min(lowest, pj);
       const double wr = w_(std::sqrt(r2)) / r2;
-      if (corrected_) {
-        g += (phi(j) - pi) * wr * r;
-        shift += (pi - ref) * wr * r;
-        M += wr * r * r.transpose();
-      } else {
-        g += (phi(j) - ref) * wr * r;
-      }
+      g += (pj - pi) * wr * r;
+      sum_wr += wr * r;
+      if (corrected_) M += wr * r * r.transpose();
     }
+    const double ref = kind_ == GradientKind::Min ? lowest : kind_ == GradientKind::Sum ? -pi : pi;
+    const Vec2 shift = (pi - ref) * sum_wr;  // corrected: (p_i - ref) S, left uncorrected
     if (corrected_) {
       // Renormalised gradient: M = sum w r r^T/|r|^2 is n0/2 I on the full lattice (then this is
       // the plain model); in a truncated neighbourhood (free surface, dry wall) M^-1 restores
@@ -84,9 +78,8 @@ public:
       const double det = M.determinant();
       const double full = 0.5 / coef_;  // n0/2
       if (det > min_det_ * full * full) return M.inverse() * g + coef_ * shift;
-      return coef_ * (g + shift);
     }
-    return coef_ * g;
+    return coef_ * (g + shift);
   }
 
   /// Renormalised (corrected) gradient on/off (Randles & Libersky 1996; in MPS Khayyer & Gotoh

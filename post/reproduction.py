@@ -2,6 +2,7 @@
 """The reference paper's Figs. 7-10 from an elastic-tank-roll run (docs/reproduction.md).
 
     /usr/bin/python3 post/reproduction.py RESULTS_DIR --img docs/img [--rigid DIR=LABEL ...]
+    /usr/bin/python3 post/reproduction.py --img docs/img --rigid DIR=LABEL ...   (Fig. 5 alone)
 
 Writes IMG/repro-fig7-S1.png (S1 history, whole and enlarged), repro-fig8-S1-spectrum.png
 (spectrum below 8 Hz with the integer multiples of f1 marked), repro-fig9-S2.png (S2 history,
@@ -90,6 +91,9 @@ def rigid_figures(a):
     x.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(os.path.join(a.img, "repro-fig5-P1.png"), dpi=110)
+    if a.run is None:
+        print("no elastic run: Fig. 5 alone")
+        return
 
     l0 = l0_of(a.run)
     same = [s.partition("=")[0] for s in a.rigid if abs(l0_of(s.partition("=")[0]) - l0) < 1e-12]
@@ -128,11 +132,16 @@ def rigid_figures(a):
 
 def main():
     ap = argparse.ArgumentParser(prog="post/reproduction.py")
-    ap.add_argument("run")
+    ap.add_argument("run", nargs="?", help="the elastic run (omit with --rigid for Fig. 5 alone)")
     ap.add_argument("--img", default="docs/img")
     ap.add_argument("--rigid", nargs="*", default=[], help="rigid-tank-roll RESULTS_DIR=LABEL")
     a = ap.parse_args()
     os.makedirs(a.img, exist_ok=True)
+    if a.run is None:
+        if not a.rigid:
+            ap.error("give the elastic RESULTS_DIR, or --rigid runs for Fig. 5 alone")
+        rigid_figures(a)
+        return 0
     t1, d1 = series(os.path.join(a.run, "structure.h5"), "S1", "displacement")
     t2, d2 = series(os.path.join(a.run, "structure.h5"), "S2", "displacement")
     periods = t1[-1] / T

@@ -74,11 +74,14 @@ def surface_difference(fr, tr, fe, te, t, l0):
 
 def rigid_figures(a):
     """Figs. 5 and 6 of the paper from rigid-tank-roll runs."""
-    fig, x = plt.subplots(figsize=(9, 3.8))
+    fig, (x, zoom) = plt.subplots(1, 2, figsize=(12, 3.8), gridspec_kw={"width_ratios": [2, 1]})
+    peak_t = []
     for spec in a.rigid:
         run, _, label = spec.partition("=")
         tp, p = series(os.path.join(run, "fluid.h5"), "P1", "pressure")
         x.plot(tp / T, p / 1e3, lw=0.6, label=label or run)
+        zoom.plot(tp / T, p / 1e3, lw=0.8, label=label or run)
+        peak_t.append(tp[p.argmax()] / T)
         print(f"rigid {label or run}: P1 to t = {tp[-1]:.3f} s, max {p.max() / 1e3:.1f} kPa at t = {tp[p.argmax()]:.4f} s")
         for k in range(int(tp[-1] / T)):  # the largest P1 of each whole roll period
             m = (tp >= k * T) & (tp < (k + 1) * T)
@@ -89,6 +92,11 @@ def rigid_figures(a):
     x.set_title("P1 in the rigid tank at three resolutions (paper Fig. 5)")
     x.legend(fontsize=8)
     x.grid(alpha=0.3)
+    c = float(np.median(peak_t))  # the impact, zoomed: from 0.02 T before the runs' median peak to 0.06 T after
+    zoom.set_xlim(c - 0.02, c + 0.06)
+    zoom.set_xlabel("t / T")
+    zoom.set_title("the impact", fontsize=9)
+    zoom.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(os.path.join(a.img, "repro-fig5-P1.png"), dpi=110)
     if a.run is None:

@@ -9,6 +9,62 @@
 
 namespace fsi::fluid {
 
+namespace {
+// Square cells of side h over the box of all positions, numbered row by row (y, then x): the
+// grid of NeighborList::build and of cell_order, which must be the same (cell_order's claim).
+struct CellGrid {
+  Eigen::Vector2d lo;
+  double h;
+  long nx, ny;
+  CellGrid(const std::vector<Eigen::Vector2d>& x, double cell) : lo(x[0]), h(cell) {
+    Eigen::Vector2d hi = x[0];
+    for (const auto& p : x) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    nx = static_cast<long>((hi.x() - lo.x()) / h) + 1;
+    ny = static_cast<long>((hi.y() - lo.y()) / h) + 1;
+    FSI_CHECK(nx * ny < 200'000'000L, "neighbour search grid too large (" << nx << " x " << ny
+                                                                          << " cells): particles far apart");
+  }
+  void cell_xy(const Eigen::Vector2d& p, long& cx, long& cy) const {
+    cx = std::min(nx - 1, static_cast<long>((p.x() - lo.x()) / h));
+    cy = std::min(ny - 1, static_cast<long>((p.y() - lo.y()) / h));
+  }
+  /// Stable counting sort of all particles by cell: sorted = indices, cell c's in
+  /// [start[c], start[c + 1]); of = cell of each particle.
+  void sort(const std::vector<Eigen::Vector2d>& x, std::vector<int>& start, std::vector<int>& sorted,
+            std::vector<int>& of) const {
+    const int n = static_cast<int>(x.size());
+    start.assign(static_cast<std::size_t>(nx * ny) + 1, 0);
+    of.resize(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) {
+      long cx, cy;
+      cell_xy(x[static_cast<std::size_t>(i)], cx, cy);
+      const int c = static_cast<int>(cy * nx + cx);
+      of[static_cast<std::size_t>(i)] = c;
+      ++start[static_cast<std::size_t>(c) + 1];
+    }
+    for (std::size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
+    sorted.resize(static_cast<std::size_t>(n));
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (int i = 0; i < n; ++i) sorted[static_cast<std::size_t>(fill[static_cast<std::size_t>(of[i])]++)] = i;
+  }
+};
+}  // namespace
+
+std::vector<int> cell_order(const std::vector<Eigen::Vector2d>& x, int count, double cell) {
+  FSI_CHECK(cell > 0.0 && count >= 0 && static_cast<std::size_t>(count) <= x.size(), "cell_order: bad arguments");
+  std::vector<int> order;
+  if (count == 0) return order;
+  std::vector<int> start, sorted, of;
+  CellGrid(x, cell).sort(x, start, sorted, of);
+  order.reserve(static_cast<std::size_t>(count));
+  for (const int i : sorted)
+    if (i < count) order.push_back(i);
+  return order;
+}
+
 void NeighborList::build(const std::vector<Eigen::Vector2d>& x, const std::vector<std::uint8_t>& wants_list,
                          double radius_m, double inner_radius_m) {
   FSI_CHECK(radius_m > 0.0, "neighbour search radius must be > 0");
@@ -22,37 +78,11 @@ void NeighborList::build(const std::vector<Eigen::Vector2d>& x, const std::vecto
   indices_.clear();
   if (n == 0) return;
 
-  Eigen::Vector2d lo = x[0], hi = x[0];
-  for (const auto& p : x) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
+  const CellGrid grid(x, radius_m);
+  grid.sort(x, cell_start_, sorted_, cell_of_);
   const double h = radius_m;
-  const long nx = static_cast<long>((hi.x() - lo.x()) / h) + 1;
-  const long ny = static_cast<long>((hi.y() - lo.y()) / h) + 1;
-  FSI_CHECK(nx * ny < 200'000'000L, "neighbour search grid too large (" << nx << " x " << ny
-                                                                        << " cells): particles far apart");
-  const auto cell_xy = [&](const Eigen::Vector2d& p, long& cx, long& cy) {
-    cx = std::min(nx - 1, static_cast<long>((p.x() - lo.x()) / h));
-    cy = std::min(ny - 1, static_cast<long>((p.y() - lo.y()) / h));
-  };
-
-  // Stable counting sort of particles by cell.
-  cell_start_.assign(static_cast<std::size_t>(nx * ny) + 1, 0);
-  cell_of_.resize(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) {
-    long cx, cy;
-    cell_xy(x[static_cast<std::size_t>(i)], cx, cy);
-    const int c = static_cast<int>(cy * nx + cx);
-    cell_of_[static_cast<std::size_t>(i)] = c;
-    ++cell_start_[static_cast<std::size_t>(c) + 1];
-  }
-  for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
-  sorted_.resize(static_cast<std::size_t>(n));
-  {
-    std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (int i = 0; i < n; ++i) sorted_[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_of_[i])]++)] = i;
-  }
+  const long nx = grid.nx, ny = grid.ny;
+  const auto cell_xy = [&](const Eigen::Vector2d& p, long& cx, long& cy) { grid.cell_xy(p, cx, cy); };
 
   // Per-thread contiguous chunks (static schedule) -> concatenated in thread order. Each
   // candidate is written to both parts and kept by advancing the cursor of its part: no branch on
@@ -60,7 +90,7 @@ void NeighborList::build(const std::vector<Eigen::Vector2d>& x, const std::vecto
   const double r2max = h * h;
   const double r2in = inner_ * inner_;
   const int nt = omp_get_max_threads();
-  for (auto* v : {&thread_buf_, &thread_cnt_, &thread_mid_, &thread_in_, &thread_out_}) v->resize(static_cast<std::size_t>(nt));
+  for (auto* v : {&thread_buf_, &thread_cnt_, &thread_mid_}) v->resize(static_cast<std::size_t>(nt));
   std::vector<int> chunk_begin(static_cast<std::size_t>(nt) + 1, 0);
   for (int t = 0; t <= nt; ++t) chunk_begin[static_cast<std::size_t>(t)] = static_cast<int>((long)n * t / nt);
 
@@ -72,12 +102,11 @@ void NeighborList::build(const std::vector<Eigen::Vector2d>& x, const std::vecto
     // written on every push (false sharing). The search was slower on 2 threads than on 1 (6.3
     // against 5.2 ms/step, session 10); whether this was why is not measured yet (the machine was
     // busy with the study when it was changed).
-    std::vector<int> buf, cnt, mid, in, out;
+    std::vector<int> buf, cnt, mid;
     buf.swap(thread_buf_[t]);
     cnt.swap(thread_cnt_[t]);
     mid.swap(thread_mid_[t]);
-    in.swap(thread_in_[t]);
-    out.swap(thread_out_[t]);
+    std::vector<int> in, out;  // one particle's two parts
     buf.clear();
     cnt.clear();
     mid.clear();
@@ -121,8 +150,6 @@ void NeighborList::build(const std::vector<Eigen::Vector2d>& x, const std::vecto
     buf.swap(thread_buf_[t]);
     cnt.swap(thread_cnt_[t]);
     mid.swap(thread_mid_[t]);
-    in.swap(thread_in_[t]);
-    out.swap(thread_out_[t]);
   }
   std::size_t total = 0;
   for (int t = 0; t < nt; ++t) total += thread_buf_[static_cast<std::size_t>(t)].size();

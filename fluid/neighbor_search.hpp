@@ -51,7 +51,12 @@ private:
   std::vector<int> cell_start_, sorted_, cell_of_;
   std::vector<std::vector<int>> thread_buf_;
   std::vector<std::vector<int>> thread_cnt_, thread_mid_;
-  std::vector<std::vector<int>> thread_in_, thread_out_;  // one particle's two parts
 };
+
+/// Indices 0..count-1 in the order of the cells of side `cell` [m] that NeighborList::build uses
+/// with radius = cell (row by row, y then x, over the box of all of x; stable within a cell): the
+/// order that keeps neighbours near in memory, and in which a list built right after visits them,
+/// so the PPE rows assembled from it need almost no sorting.
+std::vector<int> cell_order(const std::vector<Eigen::Vector2d>& x, int count, double cell);
 
 }  // namespace fsi::fluid

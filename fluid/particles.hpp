@@ -93,11 +93,4 @@ struct Particles {
   }
 };
 
-/// Indices 0..count-1 sorted by the square cell of side `cell` [m] their position falls in, cells
-/// row by row (y, then x) over the box of all of x, stable within a cell: the order that keeps
-/// neighbours near in memory. With NeighborList's grid (the same box and cell = its radius) a
-/// list built right after the sort visits the sorted particles in increasing index, so the PPE
-/// rows assembled from it need almost no sorting.
-std::vector<int> cell_order(const std::vector<Vec2>& x, int count, double cell);
-
 }  // namespace fsi::fluid

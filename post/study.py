@@ -38,8 +38,8 @@ two, is in its wall time: choose a span that takes minutes). With samples for ev
 the Pareto plots put them on the cost axis (sample x simulated time: the run's quiet cost).
 
 Writes OUT/study.csv, OUT/study.md (table; with three or more l0 values also the observed order
-of convergence and the grid-convergence index of each pressure probe's peak, Roache's GCI with
-safety factor 1.25) and OUT/pareto.png (error against wall time, log-log, the Pareto front
+of convergence and the grid-convergence index of each pressure probe's peak, mean per-period
+maximum and impulse, Roache's GCI with safety factor 1.25) and OUT/pareto.png (error against wall time, log-log, the Pareto front
 highlighted; pareto-<probe>.<figure>.png the same for each impact, peak, amplitude and
 frequency figure). Default OUT: results/study-<case>.
 """
@@ -354,6 +354,20 @@ def errors(run, ref, period=None):
     return e
 
 
+def convergence_figures(probe, period=None):
+    """The figures of one pressure probe whose convergence in l0 is reported: its highest value
+    (`peak`), with the motion's period the mean of its per-period maxima (`impacts`), and its
+    time integral over the run (`impulse` [Pa s]), which a spike a few steps long moves little."""
+    _, t, v = probe
+    figs = {"peak": float(v.max())}
+    if period:
+        _, pk = period_peaks(t, v, period, t[0], t[-1])
+        if len(pk):
+            figs["impacts"] = float(pk.mean())
+    figs["impulse"] = float(np.trapz(v, t)) if len(t) > 1 else float("nan")
+    return figs
+
+
 def observed_order(h, f):
     """Observed order p and GCI of the finest value from three (h, f) with h1 < h2 < h3
     (Roache 1998; Celik et al. 2008 fixed-point form for a non-constant refinement ratio)."""
@@ -578,10 +592,13 @@ def main():
             if kind != "pressure" or len(done) < 3:
                 continue
             h = [float(r[l0]) for r in done[:3]]
-            peaks = [probes(os.path.join(out, "runs", r["variant"]))[pname][2].max() for r in done[:3]]
-            p, gci = observed_order(h, peaks)
-            md.append(f"- {pname} peak: {', '.join(f'{x:.5g}' for x in peaks)} at l0 = "
-                      f"{', '.join(map(str, h))}: observed order {p:.3g}, GCI (fine) {100 * gci:.3g} %")
+            figs = [convergence_figures(probes(os.path.join(out, "runs", r["variant"]))[pname], period)
+                    for r in done[:3]]
+            for fig_name in figs[0]:
+                vals3 = [f[fig_name] for f in figs]
+                p, gci = observed_order(h, vals3)
+                md.append(f"- {pname} {fig_name}: {', '.join(f'{x:.5g}' for x in vals3)} at l0 = "
+                          f"{', '.join(map(str, h))}: observed order {p:.3g}, GCI (fine) {100 * gci:.3g} %")
     with open(os.path.join(out, "study.md"), "w") as f:
         f.write("\n".join(md) + "\n")
     metric = next((m for m in metrics if m.endswith(".l2")), next((m for m in metrics if m.endswith(".amplitude")), None))

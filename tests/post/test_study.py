@@ -27,6 +27,8 @@ convergence-order formula against closed-form values.
   (> 0), the run itself is unchanged and the copies gone; a second call keeps the sample.
 - impact figures: a pressure history with one spike per 1 s period, against the same spikes 10 %
   higher and 0.01 s later: impacts = 0.10 and impact_time_s = 0.01 (to 1e-12 / 1e-9).
+- convergence_figures(): p = 1 + t over 2 s gives peak 3, per-period maxima mean 2.499 (period
+  1 s, dt 1 ms) and impulse 4 Pa s (exact for the trapezoid rule).
 - observed_order(): f = 1 + 0.5 h^2 on h = 1, 2, 4 gives p = 2 and GCI = 1.25 * 1 / 3 (Roache
   1998, constant ratio); on h = 1, 1.5, 3 (non-constant ratio) p = 2 to 1e-9.
 """
@@ -68,6 +70,13 @@ def main():
     h = [1.0, 1.5, 3.0]
     p, _ = study.observed_order(h, [1 + 0.5 * x * x for x in h])
     check(abs(p - 2.0) < 1e-9, f"order {p} with a non-constant ratio (2)", failures)
+
+    # convergence_figures(): p = 1 + t on [0, 2] (dt = 0.001): peak 3, impulse 4 Pa s (exact for
+    # the trapezoid rule on a linear history), per-period maxima 1.999 and 2.999 (period 1 s)
+    tl = np.linspace(0.0, 2.0, 2001)
+    cf = study.convergence_figures(("pressure", tl, 1.0 + tl), 1.0)
+    check(abs(cf["peak"] - 3.0) < 1e-12 and abs(cf["impulse"] - 4.0) < 1e-9 and abs(cf["impacts"] - 2.499) < 1e-9,
+          f"convergence figures {cf} (peak 3, impacts 2.499, impulse 4)", failures)
 
     t = np.arange(0.0, 3.0, 0.001)
     spikes = lambda shift, scale: np.where(np.isclose((t - shift) % 1.0, 0.3, atol=1e-9),  # noqa: E731

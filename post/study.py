@@ -41,7 +41,8 @@ Writes OUT/study.csv, OUT/study.md (table; with three or more l0 values also the
 of convergence and the grid-convergence index of each pressure probe's peak, mean per-period
 maximum and impulse, Roache's GCI with safety factor 1.25) and OUT/pareto.png (error against wall time, log-log, the Pareto front
 highlighted; pareto-<probe>.<figure>.png the same for each impact, peak, amplitude and
-frequency figure). Default OUT: results/study-<case>.
+frequency figure) and OUT/histories.png (every probe's history, one line per completed run).
+Default OUT: results/study-<case>.
 """
 
 import argparse
@@ -426,6 +427,33 @@ def plot_pareto(path, rows, metric, title, reference_wall_s=None, xlabel="wall t
     plt.close(fig)
 
 
+def plot_histories(path, runs_probes, ref_label):
+    """Every probe's history, one panel per probe, one line per completed run (the reference black)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    names = sorted({n for _, pr in runs_probes for n in pr})
+    if not names:
+        return
+    fig, axes = plt.subplots(len(names), 1, figsize=(9, 2.6 * len(names)), sharex=True, squeeze=False)
+    for ax, n in zip(axes[:, 0], names):
+        for i, (label, pr) in enumerate(runs_probes):
+            if n not in pr:
+                continue
+            kind, t, v = pr[n]
+            scale, unit = (1e-3, "kPa") if kind == "pressure" else (1e3, "mm")
+            ref = label == ref_label
+            ax.plot(t, v * scale, lw=1.1 if ref else 0.6, color="k" if ref else f"C{i % 10}",
+                    label=label + (" (reference)" if ref else ""), zorder=3 if ref else 2)
+            ax.set_ylabel(f"{n} [{unit}]")
+        ax.grid(True, alpha=0.3)
+    axes[0, 0].legend(fontsize=6, ncol=3)
+    axes[-1, 0].set_xlabel("t [s]")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def main():
     ap = argparse.ArgumentParser(prog="./fsi study", description=__doc__.splitlines()[0])
     ap.add_argument("case")
@@ -617,7 +645,9 @@ def main():
             if m != metric and "@" not in m and m.rsplit(".", 1)[1] in ("impacts", "peak", "amplitude", "frequency"):
                 plot_pareto(os.path.join(out, f"pareto-{m}.png"), done, m,
                             f"{name}: {m} against cost (reference {ref_label})", ref_wall, xlabel)
-    print(f"study: {len(rows)} variants; {out}/study.csv, study.md" + (", pareto.png" if metric else ""))
+        plot_histories(os.path.join(out, "histories.png"),
+                       [(r["variant"], probes(os.path.join(out, "runs", r["variant"]))) for r in done], ref_label)
+    print(f"study: {len(rows)} variants; {out}/study.csv, study.md" + (", pareto.png, histories.png" if metric else ""))
     # a failed run fails the study; a run not made yet (--report-only) does not
     return 1 if any(r["status"] not in ("completed", "not run yet") for r in rows) else 0
 

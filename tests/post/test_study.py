@@ -5,7 +5,7 @@ convergence-order formula against closed-form values.
     test_study.py --work DIR      (uses the build in build/bin)
 
 - cases/roof-beam-step cut to 0.2 s, --vary time.dt=1e-4,2e-4, reference "finest" (dt = 1e-4):
-  study.csv, study.md and pareto.png are written; the reference's own errors are exactly 0; the
+  study.csv, study.md, pareto.png and histories.png are written; the reference's own errors are exactly 0; the
   other variant's S2 amplitude error equals the one computed here independently from the two
   structure.h5 files (to 1e-12); a second invocation keeps both runs (resumes, runs nothing).
 - one at a time: --vary time.dt=1e-4,2e-4 --add structure.solver=modal structure.modes=5,
@@ -108,6 +108,7 @@ def main():
     check(abs(got - expect) <= 1e-12 * max(1.0, abs(expect)) and expect != 0.0,
           f"S2 amplitude error {got:.6e} = independent {expect:.6e}", failures)
     png = (out / "pareto.png").read_bytes()[:8]
+    check((out / "histories.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", "histories.png written", failures)
     check(png == b"\x89PNG\r\n\x1a\n" and (out / "study.md").stat().st_size > 0, "pareto.png and study.md written",
           failures)
     stamp = os.path.getmtime(out / "runs" / "time.dt=2e-4" / "summary.json")

@@ -15,7 +15,8 @@ reference run:
     (interpolated onto the reference's times over the common span), relative error of the peak,
     and the timing error of the peak (impact timing) [s]; in a scene with prescribed motion also
     the relative error of the mean of the per-period maxima (impacts) and their mean timing
-    difference (impact_time_s) [s];
+    difference (impact_time_s) [s]; and the relative error of the impulse (the history's time
+    integral over the common span, impulse), which a spike a few steps long moves little;
   - every displacement probe (structure.h5 /probes/<name>/displacement): relative error of the
     amplitude (max |d|) and of the dominant frequency (largest amplitude-spectrum peak above
     0 Hz, parabolic interpolation between bins).
@@ -39,9 +40,9 @@ the Pareto plots put them on the cost axis (sample x simulated time: the run's q
 
 Writes OUT/study.csv, OUT/study.md (table; with three or more l0 values also the observed order
 of convergence and the grid-convergence index of each pressure probe's peak, mean per-period
-maximum and impulse, Roache's GCI with safety factor 1.25) and OUT/pareto.png (error against wall time, log-log, the Pareto front
-highlighted; pareto-<probe>.<figure>.png the same for each impact, peak, amplitude and
-frequency figure) and OUT/histories.png (every probe's history, one line per completed run).
+maximum and impulse, Roache's GCI with safety factor 1.25) and OUT/pareto.png (error against
+wall time, log-log, the Pareto front highlighted; pareto-<probe>.<figure>.png the same for each
+impact, impulse, peak, amplitude and frequency figure) and OUT/histories.png (every probe's history, one line per completed run).
 Default OUT: results/study-<case>.
 """
 
@@ -341,6 +342,8 @@ def errors(run, ref, period=None):
             e[f"{name}.peak"] = float((p - pr) / pr) if pr != 0 else float("nan")
             e[f"{name}.peak_time_s"] = float(t[(t >= lo) & (t <= hi)][np.argmax(v[(t >= lo) & (t <= hi)])]
                                              - tr[m][np.argmax(vr[m])])
+            ir, i_ = np.trapz(vr[m], tr[m]), np.trapz(v[(t >= lo) & (t <= hi)], t[(t >= lo) & (t <= hi)])
+            e[f"{name}.impulse"] = float((i_ - ir) / ir) if ir != 0 else float("nan")
             if period:
                 tk_r, pk_r = period_peaks(tr, vr, period, lo, hi)
                 tk, pk = period_peaks(t, v, period, lo, hi)
@@ -642,7 +645,7 @@ def main():
                     f"{name}: {metric} against cost (reference {ref_label})", ref_wall, xlabel)
         # one more front per headline figure: impacts, amplitudes and frequencies of the probes
         for m in metrics:
-            if m != metric and "@" not in m and m.rsplit(".", 1)[1] in ("impacts", "peak", "amplitude", "frequency"):
+            if m != metric and "@" not in m and m.rsplit(".", 1)[1] in ("impacts", "impulse", "peak", "amplitude", "frequency"):
                 plot_pareto(os.path.join(out, f"pareto-{m}.png"), done, m,
                             f"{name}: {m} against cost (reference {ref_label})", ref_wall, xlabel)
         plot_histories(os.path.join(out, "histories.png"),

@@ -15,8 +15,10 @@ reference run:
     (interpolated onto the reference's times over the common span), relative error of the peak,
     and the timing error of the peak (impact timing) [s]; in a scene with prescribed motion also
     the relative error of the mean of the per-period maxima (impacts) and their mean timing
-    difference (impact_time_s) [s]; and the relative error of the impulse (the history's time
-    integral over the common span, impulse), which a spike a few steps long moves little;
+    difference (impact_time_s) [s]; the relative error of the impulse (the history's time
+    integral over the common span, impulse), which a spike a few steps long moves little, and
+    the mean relative error of each period's impulse over the periods with an impact in the
+    reference (period_impulse: a total can agree by compensation);
   - every displacement probe (structure.h5 /probes/<name>/displacement): relative error of the
     amplitude (max |d|) and of the dominant frequency (largest amplitude-spectrum peak above
     0 Hz, parabolic interpolation between bins).
@@ -320,6 +322,17 @@ def period_peaks(t, v, period, lo, hi):
     return np.array(out_t), np.array(out_v)
 
 
+def period_impulses(t, v, period, lo, hi):
+    """The time integral of v over each whole motion period [k T, (k+1) T] inside [lo, hi]."""
+    out = []
+    k = math.ceil(lo / period - 1e-9)
+    while (k + 1) * period <= hi + 1e-9:
+        m = (t >= k * period) & (t < (k + 1) * period)
+        out.append(float(np.trapz(v[m], t[m])) if m.sum() > 1 else 0.0)
+        k += 1
+    return np.array(out)
+
+
 def errors(run, ref, period=None):
     """Accuracy figures of `run` against `ref` (both from probes()); keys probe.metric. With the
     motion's `period`, also the impact figures of every pressure probe: the relative error of
@@ -350,6 +363,10 @@ def errors(run, ref, period=None):
                 if len(pk_r) and len(pk) == len(pk_r) and pk_r.mean() != 0:
                     e[f"{name}.impacts"] = float((pk.mean() - pk_r.mean()) / pk_r.mean())
                     e[f"{name}.impact_time_s"] = float(np.abs(tk - tk_r).mean())
+                ir_k, i_k = period_impulses(tr, vr, period, lo, hi), period_impulses(t, v, period, lo, hi)
+                hit = np.abs(ir_k) > 0.01 * np.abs(ir_k).max() if len(ir_k) and np.abs(ir_k).max() > 0 else []
+                if len(i_k) == len(ir_k) and np.any(hit):  # periods with an impact in the reference
+                    e[f"{name}.period_impulse"] = float(np.mean(np.abs(i_k[hit] - ir_k[hit]) / np.abs(ir_k[hit])))
         else:
             ar, a = np.abs(vr[m]).max(), np.abs(vi).max()
             e[f"{name}.amplitude"] = float((a - ar) / ar) if ar != 0 else float("nan")
@@ -360,8 +377,9 @@ def errors(run, ref, period=None):
 
 def convergence_figures(probe, period=None):
     """The figures of one pressure probe whose convergence in l0 is reported: its highest value
-    (`peak`), with the motion's period the mean of its per-period maxima (`impacts`), and its
-    time integral over the run (`impulse` [Pa s]), which a spike a few steps long moves little."""
+    (`peak`), with the motion's period the mean of its per-period maxima (`impacts`), its time
+    integral over the run (`impulse` [Pa s]), which a spike a few steps long moves little, and
+    with the period each period's integral where it is more than 1 % of the largest."""
     _, t, v = probe
     figs = {"peak": float(v.max())}
     if period:
@@ -369,6 +387,11 @@ def convergence_figures(probe, period=None):
         if len(pk):
             figs["impacts"] = float(pk.mean())
     figs["impulse"] = float(np.trapz(v, t)) if len(t) > 1 else float("nan")
+    if period:  # each period's impulse: the total can converge by compensation of the impacts
+        ik = period_impulses(t, v, period, t[0], t[-1])
+        for k, x in enumerate(ik):
+            if ik.size and abs(x) > 0.01 * np.abs(ik).max():
+                figs[f"impulse of period {k + 1}"] = float(x)
     return figs
 
 
@@ -628,8 +651,10 @@ def main():
             for fig_name in figs[0]:
                 vals3 = [f[fig_name] for f in figs]
                 p, gci = observed_order(h, vals3)
+                verdict = (f"observed order {p:.3g}, GCI (fine) {100 * gci:.3g} %" if math.isfinite(p) else
+                           "not monotonic in l0 (or converged): no observed order")
                 md.append(f"- {pname} {fig_name}: {', '.join(f'{x:.5g}' for x in vals3)} at l0 = "
-                          f"{', '.join(map(str, h))}: observed order {p:.3g}, GCI (fine) {100 * gci:.3g} %")
+                          f"{', '.join(map(str, h))}: {verdict}")
     with open(os.path.join(out, "study.md"), "w") as f:
         f.write("\n".join(md) + "\n")
     metric = next((m for m in metrics if m.endswith(".l2")), next((m for m in metrics if m.endswith(".amplitude")), None))
@@ -645,7 +670,7 @@ def main():
                     f"{name}: {metric} against cost (reference {ref_label})", ref_wall, xlabel)
         # one more front per headline figure: impacts, amplitudes and frequencies of the probes
         for m in metrics:
-            if m != metric and "@" not in m and m.rsplit(".", 1)[1] in ("impacts", "impulse", "peak", "amplitude", "frequency"):
+            if m != metric and "@" not in m and m.rsplit(".", 1)[1] in ("impacts", "impulse", "period_impulse", "peak", "amplitude", "frequency"):
                 plot_pareto(os.path.join(out, f"pareto-{m}.png"), done, m,
                             f"{name}: {m} against cost (reference {ref_label})", ref_wall, xlabel)
         plot_histories(os.path.join(out, "histories.png"),

@@ -15,7 +15,8 @@ reference run:
     (interpolated onto the reference's times over the common span), relative error of the peak,
     and the timing error of the peak (impact timing) [s]; in a scene with prescribed motion also
     the relative error of the mean of the per-period maxima (impacts) and their mean timing
-    difference (impact_time_s) [s]; the relative error of the impulse (the history's time
+    difference (impact_time_s) [s], over the periods with an impact (a maximum above 1 % of the
+    largest) in the reference; the relative error of the impulse (the history's time
     integral over the common span, impulse), which a spike a few steps long moves little, and
     the mean relative error of each period's impulse over the periods with an impact in the
     reference (period_impulse: a total can agree by compensation);
@@ -360,9 +361,10 @@ def errors(run, ref, period=None):
             if period:
                 tk_r, pk_r = period_peaks(tr, vr, period, lo, hi)
                 tk, pk = period_peaks(t, v, period, lo, hi)
-                if len(pk_r) and len(pk) == len(pk_r) and pk_r.mean() != 0:
-                    e[f"{name}.impacts"] = float((pk.mean() - pk_r.mean()) / pk_r.mean())
-                    e[f"{name}.impact_time_s"] = float(np.abs(tk - tk_r).mean())
+                if len(pk_r) and len(pk) == len(pk_r) and pk_r.max() > 0:
+                    hit = pk_r > 0.01 * pk_r.max()  # the periods with an impact in the reference
+                    e[f"{name}.impacts"] = float((pk[hit].mean() - pk_r[hit].mean()) / pk_r[hit].mean())
+                    e[f"{name}.impact_time_s"] = float(np.abs(tk[hit] - tk_r[hit]).mean())
                 ir_k, i_k = period_impulses(tr, vr, period, lo, hi), period_impulses(t, v, period, lo, hi)
                 hit = np.abs(ir_k) > 0.01 * np.abs(ir_k).max() if len(ir_k) and np.abs(ir_k).max() > 0 else []
                 if len(i_k) == len(ir_k) and np.any(hit):  # periods with an impact in the reference
@@ -377,15 +379,16 @@ def errors(run, ref, period=None):
 
 def convergence_figures(probe, period=None):
     """The figures of one pressure probe whose convergence in l0 is reported: its highest value
-    (`peak`), with the motion's period the mean of its per-period maxima (`impacts`), its time
+    (`peak`), with the motion's period the mean of its per-period maxima above 1 % of the
+    largest (`impacts`), its time
     integral over the run (`impulse` [Pa s]), which a spike a few steps long moves little, and
     with the period each period's integral where it is more than 1 % of the largest."""
     _, t, v = probe
     figs = {"peak": float(v.max())}
     if period:
         _, pk = period_peaks(t, v, period, t[0], t[-1])
-        if len(pk):
-            figs["impacts"] = float(pk.mean())
+        if len(pk) and pk.max() > 0:
+            figs["impacts"] = float(pk[pk > 0.01 * pk.max()].mean())
     figs["impulse"] = float(np.trapz(v, t)) if len(t) > 1 else float("nan")
     if period:  # each period's impulse: the total can converge by compensation of the impacts
         ik = period_impulses(t, v, period, t[0], t[-1])

@@ -27,7 +27,8 @@ convergence-order formula against closed-form values.
   (> 0), the run itself is unchanged and the copies gone; a second call keeps the sample.
 - impact figures: a pressure history with one spike per 1 s period, against the same spikes 10 %
   higher and 0.01 s later: impacts = 0.10 and impact_time_s = 0.01 (to 1e-12 / 1e-9), impulse and
-  period_impulse = 0.10 (to 1e-9).
+  period_impulse = 0.10 (to 1e-9); the same when the first period has no impact (it counts in
+  none of them).
 - convergence_figures(): p = 1 + t over 2 s gives peak 3, per-period maxima mean 2.499 (period
   1 s, dt 1 ms) and impulse 4 Pa s (exact for the trapezoid rule).
 - observed_order(): f = 1 + 0.5 h^2 on h = 1, 2, 4 gives p = 2 and GCI = 1.25 * 1 / 3 (Roache
@@ -83,6 +84,13 @@ def main():
     spikes = lambda shift, scale: np.where(np.isclose((t - shift) % 1.0, 0.3, atol=1e-9),  # noqa: E731
                                            scale * (1.0 + 0.5 * np.floor(t)), 0.0)
     e = study.errors({"P": ("pressure", t, spikes(0.01, 1.1))}, {"P": ("pressure", t, spikes(0.0, 1.0))}, 1.0)
+    # the same with no impact in the first period: that period counts in no impact figure
+    late = lambda x: np.where(t >= 1.0, x, 0.0)  # noqa: E731
+    e2 = study.errors({"P": ("pressure", t, late(spikes(0.01, 1.1)))}, {"P": ("pressure", t, late(spikes(0.0, 1.0)))}, 1.0)
+    check(abs(e2["P.impacts"] - 0.1) < 1e-12 and abs(e2["P.impact_time_s"] - 0.01) < 1e-9
+          and abs(e2["P.period_impulse"] - 0.1) < 1e-9,
+          f"without a first impact: impacts {e2['P.impacts']:.6g}, timing {e2['P.impact_time_s']:.6g} s, "
+          f"period impulse {e2['P.period_impulse']:.6g} (0.1, 0.01, 0.1)", failures)
     check(abs(e["P.period_impulse"] - 0.1) < 1e-9, f"period impulse {e['P.period_impulse']:.6g} (0.1)", failures)
     check(abs(e["P.impulse"] - 0.1) < 1e-9, f"impulse {e['P.impulse']:.6g} (0.1: the same spikes 10 % higher)", failures)
     check(abs(e["P.impacts"] - 0.1) < 1e-12 and abs(e["P.impact_time_s"] - 0.01) < 1e-9,

@@ -28,8 +28,14 @@ Modes compute_modes(const FrameModel& model, int count) {
   FSI_CHECK(eig.info() == Eigen::Success,
             "structure: the eigenvalue solver failed (mass matrix not positive definite?)");
   const Eigen::VectorXd& lambda = eig.eigenvalues();
+  // A rigid-body mode's computed lambda is round-off: a few eps * lambda_max (the symmetric
+  // solver's backward error on M^-1/2 K M^-1/2). The margin must not grow with the DOF count:
+  // 64 eps n lambda_max (until session 12) reached 3e3 on the paper's 1440-DOF tank frame, whose
+  // lambda_max ~1e14 comes from the axial stiffness of its 3.9 mm elements, and called the
+  // roof's first bending mode (lambda = 4.4e3, 10.56 Hz) rigid: the modal solver then let the
+  // roof drift without stiffness (tests/structure/test_modal_analysis.cpp, PaperTankFrame...).
   const double lambda_max = std::abs(lambda(n - 1));
-  const double rigid_tol = 64.0 * std::numeric_limits<double>::epsilon() * n * lambda_max;
+  const double rigid_tol = 1e3 * std::numeric_limits<double>::epsilon() * lambda_max;
 
   Modes modes;
   modes.omega_rad_s.resize(count);

@@ -153,3 +153,28 @@ TEST(ModalAnalysis, FreeFreeBeamHasThreeRigidBodyModes) {
               modes.frequency_hz(3), expected);
   EXPECT_NEAR(modes.frequency_hz(3), expected, 0.005 * expected);
 }
+
+// The paper's tank frame (cases/elastic-tank-roll: right wall, roof, left wall, 126 + 229 + 126
+// elements, 1440 DOFs, pinned at the four corners) has no rigid-body mode, and its lowest mode
+// is the roof's first bending mode, pi^2 / (2 pi L^2) sqrt(EI / m) = 10.556 Hz (within 0.5 %).
+// Session 12 found the roof's mode reported as a rigid-body mode (0 Hz) of this frame: the
+// rigid-body test scaled its tolerance with the DOF count times the largest eigenvalue
+// (~1e14 for its 3.9 mm elements), which came to ~3e3 against the roof's lambda = 4.4e3.
+TEST(ModalAnalysis, PaperTankFrameHasNoRigidBodyMode) {
+  auto beam = [](const std::string& name, Vec2 a, Vec2 b, int elements) {
+    BeamSpec s = paper_beam(name, 1.0, elements, Support::Pinned, Support::Pinned);
+    s.start = a;
+    s.end = b;
+    return s;
+  };
+  const FrameModel model({beam("right", {0.45, 0.0}, {0.45, 0.508}, kWallElements),
+                          beam("roof", {0.45, 0.508}, {-0.45, 0.508}, kRoofElements),
+                          beam("left", {-0.45, 0.508}, {-0.45, 0.0}, kWallElements)});
+  const Modes modes = compute_modes(model, 5);
+  EXPECT_EQ(modes.rigid_body_modes, 0);
+  const double expected = beam_frequency_hz(paper_beam("roof", kRoofLength, kRoofElements, Support::Pinned,
+                                                       Support::Pinned), beta_l_pinned(1));
+  std::printf("[ measured ] tank frame lowest mode %.4f Hz, roof analytic %.4f Hz\n", modes.frequency_hz(0),
+              expected);
+  EXPECT_NEAR(modes.frequency_hz(0), expected, 0.005 * expected);
+}

@@ -45,7 +45,8 @@ Writes OUT/study.csv, OUT/study.md (table; with three or more l0 values also the
 of convergence and the grid-convergence index of each pressure probe's peak, mean per-period
 maximum and impulse, Roache's GCI with safety factor 1.25) and OUT/pareto.png (error against
 wall time, log-log, the Pareto front highlighted; pareto-<probe>.<figure>.png the same for each
-impact, impulse, peak, amplitude and frequency figure) and OUT/histories.png (every probe's history, one line per completed run).
+impact, impulse, peak, amplitude and frequency figure) and OUT/histories.png (every probe's
+history, one line per completed run).
 Default OUT: results/study-<case>.
 """
 
@@ -309,29 +310,34 @@ def motion_period(run_dir):
     return 2.0 * math.pi / omega if m.get("kind", "none") != "none" and omega > 0 else None
 
 
+def period_windows(t, period, lo, hi):
+    """The masks of t in each whole motion period [k T, (k+1) T] inside [lo, hi]."""
+    k = math.ceil(lo / period - 1e-9)
+    while (k + 1) * period <= hi + 1e-9:
+        yield (t >= k * period) & (t < (k + 1) * period)
+        k += 1
+
+
 def period_peaks(t, v, period, lo, hi):
     """(times, values) of the largest value in each whole motion period [k T, (k+1) T] inside [lo, hi]."""
     out_t, out_v = [], []
-    k = math.ceil(lo / period - 1e-9)
-    while (k + 1) * period <= hi + 1e-9:
-        m = (t >= k * period) & (t < (k + 1) * period)
+    for m in period_windows(t, period, lo, hi):
         if m.any():
             i = int(np.argmax(v[m]))
             out_t.append(float(t[m][i]))
             out_v.append(float(v[m][i]))
-        k += 1
     return np.array(out_t), np.array(out_v)
 
 
 def period_impulses(t, v, period, lo, hi):
     """The time integral of v over each whole motion period [k T, (k+1) T] inside [lo, hi]."""
-    out = []
-    k = math.ceil(lo / period - 1e-9)
-    while (k + 1) * period <= hi + 1e-9:
-        m = (t >= k * period) & (t < (k + 1) * period)
-        out.append(float(np.trapz(v[m], t[m])) if m.sum() > 1 else 0.0)
-        k += 1
-    return np.array(out)
+    return np.array([float(np.trapz(v[m], t[m])) if m.sum() > 1 else 0.0 for m in period_windows(t, period, lo, hi)])
+
+
+def with_impact(x):
+    """Which periods hold an impact: a per-period figure above 1 % of the largest (none if all 0)."""
+    x = np.abs(np.asarray(x, dtype=float))
+    return x > 0.01 * x.max() if x.size and x.max() > 0 else np.zeros(x.size, dtype=bool)
 
 
 def errors(run, ref, period=None):
@@ -350,24 +356,24 @@ def errors(run, ref, period=None):
             continue
         vi = np.interp(tr[m], t, v)
         if kind == "pressure":
+            w = (t >= lo) & (t <= hi)
             norm = np.linalg.norm(vr[m])
             e[f"{name}.l2"] = float(np.linalg.norm(vi - vr[m]) / norm) if norm > 0 else float("nan")
-            pr, p = vr[m].max(), v[(t >= lo) & (t <= hi)].max()
+            pr, p = vr[m].max(), v[w].max()
             e[f"{name}.peak"] = float((p - pr) / pr) if pr != 0 else float("nan")
-            e[f"{name}.peak_time_s"] = float(t[(t >= lo) & (t <= hi)][np.argmax(v[(t >= lo) & (t <= hi)])]
-                                             - tr[m][np.argmax(vr[m])])
-            ir, i_ = np.trapz(vr[m], tr[m]), np.trapz(v[(t >= lo) & (t <= hi)], t[(t >= lo) & (t <= hi)])
+            e[f"{name}.peak_time_s"] = float(t[w][np.argmax(v[w])] - tr[m][np.argmax(vr[m])])
+            ir, i_ = np.trapz(vr[m], tr[m]), np.trapz(v[w], t[w])
             e[f"{name}.impulse"] = float((i_ - ir) / ir) if ir != 0 else float("nan")
-            if period:
+            if period:  # over the periods with an impact in the reference
                 tk_r, pk_r = period_peaks(tr, vr, period, lo, hi)
                 tk, pk = period_peaks(t, v, period, lo, hi)
-                if len(pk_r) and len(pk) == len(pk_r) and pk_r.max() > 0:
-                    hit = pk_r > 0.01 * pk_r.max()  # the periods with an impact in the reference
+                hit = with_impact(pk_r)
+                if len(pk) == len(pk_r) and hit.any():
                     e[f"{name}.impacts"] = float((pk[hit].mean() - pk_r[hit].mean()) / pk_r[hit].mean())
                     e[f"{name}.impact_time_s"] = float(np.abs(tk[hit] - tk_r[hit]).mean())
                 ir_k, i_k = period_impulses(tr, vr, period, lo, hi), period_impulses(t, v, period, lo, hi)
-                hit = np.abs(ir_k) > 0.01 * np.abs(ir_k).max() if len(ir_k) and np.abs(ir_k).max() > 0 else []
-                if len(i_k) == len(ir_k) and np.any(hit):  # periods with an impact in the reference
+                hit = with_impact(ir_k)
+                if len(i_k) == len(ir_k) and hit.any():
                     e[f"{name}.period_impulse"] = float(np.mean(np.abs(i_k[hit] - ir_k[hit]) / np.abs(ir_k[hit])))
         else:
             ar, a = np.abs(vr[m]).max(), np.abs(vi).max()
@@ -379,22 +385,19 @@ def errors(run, ref, period=None):
 
 def convergence_figures(probe, period=None):
     """The figures of one pressure probe whose convergence in l0 is reported: its highest value
-    (`peak`), with the motion's period the mean of its per-period maxima above 1 % of the
-    largest (`impacts`), its time
-    integral over the run (`impulse` [Pa s]), which a spike a few steps long moves little, and
-    with the period each period's integral where it is more than 1 % of the largest."""
+    (`peak`), its time integral over the run (`impulse` [Pa s]), which a spike a few steps long
+    moves little, and with the motion's period the mean of its per-period maxima and each
+    period's integral, over the periods with an impact (with_impact)."""
     _, t, v = probe
-    figs = {"peak": float(v.max())}
+    figs = {"peak": float(v.max()), "impulse": float(np.trapz(v, t)) if len(t) > 1 else float("nan")}
     if period:
         _, pk = period_peaks(t, v, period, t[0], t[-1])
-        if len(pk) and pk.max() > 0:
-            figs["impacts"] = float(pk[pk > 0.01 * pk.max()].mean())
-    figs["impulse"] = float(np.trapz(v, t)) if len(t) > 1 else float("nan")
-    if period:  # each period's impulse: the total can converge by compensation of the impacts
+        if with_impact(pk).any():
+            figs["impacts"] = float(pk[with_impact(pk)].mean())
+        # each period's impulse: the total can converge by compensation of the impacts
         ik = period_impulses(t, v, period, t[0], t[-1])
-        for k, x in enumerate(ik):
-            if ik.size and abs(x) > 0.01 * np.abs(ik).max():
-                figs[f"impulse of period {k + 1}"] = float(x)
+        for k in np.flatnonzero(with_impact(ik)):
+            figs[f"impulse of period {k + 1}"] = float(ik[k])
     return figs
 
 
@@ -591,11 +594,17 @@ def main():
         ref_dir, ref_label = os.path.join(out, "runs", "base"), f"base (the reference {ref_label} not run yet)"
     elif not ref_done:
         sys.exit(f"study: reference {ref_dir} has no results")
-    ref = probes(ref_dir)
+    loaded = {}
+
+    def run_probes(run_dir):  # each run's probe files are read once per report
+        if run_dir not in loaded:
+            loaded[run_dir] = probes(run_dir)
+        return loaded[run_dir]
+    ref = run_probes(ref_dir)
     if not ref:
         sys.exit(f"study: reference {ref_dir} has no pressure or displacement probes to compare")
 
-    base_probes = (probes(os.path.join(out, "runs", "base"))
+    base_probes = (run_probes(os.path.join(out, "runs", "base"))
                    if base is not None and not ref_label.startswith("base") else None)
     period = motion_period(ref_dir)
     rows = []
@@ -615,9 +624,9 @@ def main():
                 rec["sample"] = saved.get("median_wall_per_simulated_s")  # samples of an earlier call
             if rec.get("sample") is not None:
                 row["sample_wall_per_simulated_s"] = rec["sample"]
-            row |= errors(probes(d), ref, period)
+            row |= errors(run_probes(d), ref, period)
             if base_probes:  # the varied setting's own effect, at the base's other settings
-                row |= {f"{k}@base": x for k, x in errors(probes(d), base_probes, period).items()}
+                row |= {f"{k}@base": x for k, x in errors(run_probes(d), base_probes, period).items()}
         rows.append(row)
 
     varied = {k for k, _ in grid}
@@ -649,7 +658,7 @@ def main():
             if kind != "pressure" or len(done) < 3:
                 continue
             h = [float(r[l0]) for r in done[:3]]
-            figs = [convergence_figures(probes(os.path.join(out, "runs", r["variant"]))[pname], period)
+            figs = [convergence_figures(run_probes(os.path.join(out, "runs", r["variant"]))[pname], period)
                     for r in done[:3]]
             for fig_name in figs[0]:
                 vals3 = [f[fig_name] for f in figs]
@@ -677,7 +686,7 @@ def main():
                 plot_pareto(os.path.join(out, f"pareto-{m}.png"), done, m,
                             f"{name}: {m} against cost (reference {ref_label})", ref_wall, xlabel)
         plot_histories(os.path.join(out, "histories.png"),
-                       [(r["variant"], probes(os.path.join(out, "runs", r["variant"]))) for r in done], ref_label)
+                       [(r["variant"], run_probes(os.path.join(out, "runs", r["variant"]))) for r in done], ref_label)
     print(f"study: {len(rows)} variants; {out}/study.csv, study.md" + (", pareto.png, histories.png" if metric else ""))
     # a failed run fails the study; a run not made yet (--report-only) does not
     return 1 if any(r["status"] not in ("completed", "not run yet") for r in rows) else 0

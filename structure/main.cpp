@@ -67,7 +67,7 @@ int run_modes(const ModesOptions& o) {
     std::cout << "], \"kinds\": [";
     for (int i = 0; i < modes.count(); ++i)
       std::cout << (i ? ", " : "") << "\""
-                << (fsi::structure::axial_fraction(model, modes.shapes.col(i), 0) > 0.5
+                << (fsi::structure::axial_fraction(model, modes.shapes.col(i)) > 0.5
                         ? "axial"
                         : "bending")
                 << "\"";
@@ -78,7 +78,7 @@ int run_modes(const ModesOptions& o) {
     for (int i = 0; i < modes.count(); ++i)
       std::cout << std::setw(4) << i + 1 << std::setw(14) << std::fixed << std::setprecision(4)
                 << modes.frequency_hz[i] << " Hz  "
-                << (fsi::structure::axial_fraction(model, modes.shapes.col(i), 0) > 0.5
+                << (fsi::structure::axial_fraction(model, modes.shapes.col(i)) > 0.5
                         ? "axial"
                         : "bending")
                 << "\n";

@@ -5,6 +5,7 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 namespace fsi::structure {
 
@@ -56,17 +57,35 @@ Modes compute_modes(const FrameModel& model, int count) {
   return modes;
 }
 
-double axial_fraction(const FrameModel& model, const Eigen::VectorXd& shape, int beam) {
-  const Vec2 t = model.beams().at(beam).tangent();
+namespace {
+
+/// Fraction of phi^T M phi carried by each node's displacement along tangent[node].
+double axial_fraction(const FrameModel& model, const Eigen::VectorXd& shape,
+                      const std::vector<Vec2>& tangent) {
   const Eigen::VectorXd nodal = model.expand(shape);
   Eigen::VectorXd axial = Eigen::VectorXd::Zero(nodal.size());
   for (int node = 0; node < model.node_count(); ++node) {
     const Vec2 d = nodal.segment<2>(3 * node);
-    axial.segment<2>(3 * node) = d.dot(t) * t;
+    axial.segment<2>(3 * node) = d.dot(tangent[node]) * tangent[node];
   }
   const Eigen::VectorXd ra = model.reduce_kinematics(axial);
   const double total = shape.dot(model.mass() * shape);
   return total > 0 ? ra.dot(model.mass() * ra) / total : 0.0;
+}
+
+}  // namespace
+
+double axial_fraction(const FrameModel& model, const Eigen::VectorXd& shape, int beam) {
+  return axial_fraction(model, shape,
+                        std::vector<Vec2>(model.node_count(), model.beams().at(beam).tangent()));
+}
+
+double axial_fraction(const FrameModel& model, const Eigen::VectorXd& shape) {
+  std::vector<Vec2> tangent(model.node_count(), Vec2::Zero());
+  for (const auto& e : model.elements())
+    for (int node : e.nodes)
+      if (tangent[node].isZero()) tangent[node] = Vec2(e.c, e.s);
+  return axial_fraction(model, shape, tangent);
 }
 
 }  // namespace fsi::structure

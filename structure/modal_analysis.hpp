@@ -36,4 +36,9 @@ Modes compute_modes(const FrameModel& model, int count);
 /// modes. `beam` is used for the axis direction; the whole mode is measured.
 double axial_fraction(const FrameModel& model, const Eigen::VectorXd& reduced_shape, int beam);
 
+/// The same for a whole frame: each node's motion is measured along the axis of its own beam
+/// (a node shared by two beams at a joint: the first element's that lists it), so the roof's
+/// bending in a tank frame is bending, not motion along a lateral wall's axis.
+double axial_fraction(const FrameModel& model, const Eigen::VectorXd& reduced_shape);
+
 }  // namespace fsi::structure

@@ -177,4 +177,9 @@ TEST(ModalAnalysis, PaperTankFrameHasNoRigidBodyMode) {
   std::printf("[ measured ] tank frame lowest mode %.4f Hz, roof analytic %.4f Hz\n", modes.frequency_hz(0),
               expected);
   EXPECT_NEAR(modes.frequency_hz(0), expected, 0.005 * expected);
+  // Every one of the frame's lowest modes is bending (axial modes start near 2.6 kHz): measured
+  // along each node's own beam (the lateral wall's axis alone called the roof's modes axial).
+  for (int i = 0; i < modes.count(); ++i)
+    EXPECT_LT(axial_fraction(model, modes.shapes.col(i)), 0.05) << "mode " << i;
+  EXPECT_GT(axial_fraction(model, modes.shapes.col(0), 0), 0.5);  // what the old label measured
 }

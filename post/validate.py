@@ -178,8 +178,8 @@ def fluid_free_decay(args):
 
 
 def fluid_roll(args):
-    """The rigid tank's ten roll periods at l0 = 0.005, 0.004 and 0.003 m (issue 3; hours each here,
-    one fluid thread): each completes without a particle leaving the tank (the fluid's guard stops
+    """The rigid tank's ten roll periods at l0 = 0.005, 0.004 and 0.003 m (issue 3; about 40, 65 and
+    120 min here on two fluid threads, 1.5x faster than one on this machine: docs/performance.md): each completes without a particle leaving the tank (the fluid's guard stops
     a run otherwise; post/stability.py's domain check on every snapshot), their P1 histories in one
     plot (rigid-tank-roll-P1.png). Runs keep checkpoints: a stopped one continues, and a shorter
     run of the same settings in the same folder (the 2 s runs of docs/reproduction.md, Fig. 5) is
@@ -188,7 +188,7 @@ def fluid_roll(args):
     for row, l0 in enumerate((0.005, 0.004, 0.003)):
         out = os.path.join(args.out, f"rigid-tank-roll-{l0}")
         rc = launch("cases/rigid-tank-roll", out,
-                    [f"fluid.l0={l0}", "fluid.threads=1", "time.end=11.68", "time.output_interval=0.05",
+                    [f"fluid.l0={l0}", "fluid.threads=2", "time.end=11.68", "time.output_interval=0.05",
                      "time.checkpoint_interval=0.1"], keep=True)
         check(f"fluid rigid roll l0={l0}", rc == 0, "10 periods completed" if rc == 0 else "run failed")
         if rc != 0:

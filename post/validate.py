@@ -265,9 +265,9 @@ def gate(args):
                    [f"{out}={scheme}, rubber {rho} kg/m3" for scheme, rho, out, rc in gate_runs], cwd=ROOT)
 
 
-# The hard cases of issue 6: (label, case, --set overrides), cheapest first, one fluid thread
-# each (one is faster than two here: docs/performance.md). About 12 h on this machine in all,
-# so the resolutions are chosen (docs/stability.md, "The suite"): the 8-deg rolls at the study's
+# The hard cases of issue 6: (label, case, --set overrides), cheapest first, two fluid threads
+# each (1.5x faster than one on the AMD EPYC machine: docs/performance.md). About 3.5-4 h there in
+# all (12 h on one thread of the Intel VM of sessions 1-9), so the resolutions are chosen (docs/stability.md, "The suite"): the 8-deg rolls at the study's
 # base l0 = 0.005 m, the 50 periods at 0.008 m (584 000 steps), the rest at their cases' own.
 STABILITY_SUITE = [
     ("dam-break-overturning", "cases/dam-break", ["time.end=2.0"]),
@@ -290,7 +290,7 @@ def stability(args):
     a checkpoint every 0.1 s: a suite stopped part-way continues where it was (launch keep)."""
     for label, case, sets in STABILITY_SUITE:
         out = os.path.join(args.out, "stability", label)
-        rc = launch(case, out, sets + ["fluid.threads=1", "time.checkpoint_interval=0.1"],
+        rc = launch(case, out, sets + ["fluid.threads=2", "time.checkpoint_interval=0.1"],
                     keep=True)
         check(f"stability {label} runs", rc == 0, f"exit {rc}")
         rc = subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "post", "stability.py"), out,

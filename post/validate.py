@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""./fsi validate [structure|fluid|fluid-roll|coupling|coupling-roll|gate|stability|all] [--out DIR]
+"""./fsi validate [structure|fluid|fluid-roll|coupling|coupling-roll|gate|stability|all] [--out DIR] [--l0 L0...]
 
 Long validation runs against analytic and published values (not CI): each runs real scenes
 through ./fsi's launcher, reads the HDF5 results and prints one PASS/FAIL line per check with the
@@ -184,8 +184,11 @@ def fluid_roll(args):
     plot (rigid-tank-roll-P1.png). Runs keep checkpoints: a stopped one continues, and a shorter
     run of the same settings in the same folder (the 2 s runs of docs/reproduction.md, Fig. 5) is
     extended to the ten periods."""
-    fig, ax = plt.subplots(3, 1, figsize=(11, 7), sharex=True, sharey=True)
-    for row, l0 in enumerate((0.005, 0.004, 0.003)):
+    resolutions = args.l0 or [0.005, 0.004, 0.003]
+    fig, ax = plt.subplots(len(resolutions), 1, figsize=(11, 2.3 * len(resolutions) + 0.4), sharex=True,
+                           sharey=True, squeeze=False)
+    ax = ax[:, 0]
+    for row, l0 in enumerate(resolutions):
         out = os.path.join(args.out, f"rigid-tank-roll-{l0}")
         rc = launch("cases/rigid-tank-roll", out,
                     [f"fluid.l0={l0}", "fluid.threads=2", "time.end=11.68", "time.output_interval=0.05",
@@ -304,6 +307,9 @@ def main():
                     choices=["structure", "fluid", "fluid-roll", "coupling", "coupling-roll", "gate",
                              "stability", "all"])
     ap.add_argument("--out", default=os.path.join(ROOT, "results", "validate"))
+    ap.add_argument("--l0", type=float, nargs="+", metavar="L0",
+                    help="fluid-roll: only these resolutions [m] (default 0.005 0.004 0.003; a session "
+                         "too short for all three runs them one by one, the finished ones are kept)")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
     if args.what in ("structure", "all"):

@@ -1,5 +1,6 @@
 #!/usr/bin/python3
-"""./fsi validate [structure|fluid|fluid-roll|coupling|coupling-roll|gate|stability|all] [--out DIR] [--l0 L0...]
+"""./fsi validate [structure|fluid|fluid-roll|coupling|coupling-roll|gate|stability|all]
+                 [--out DIR] [--l0 L0...]
 
 Long validation runs against analytic and published values (not CI): each runs real scenes
 through ./fsi's launcher, reads the HDF5 results and prints one PASS/FAIL line per check with the
@@ -25,6 +26,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BIN = os.path.join(ROOT, "build", "bin")
+
+# The long runs' fluid threads (fluid-roll, stability): two are 1.5x faster than one on the AMD
+# EPYC machine (docs/performance.md).
+FLUID_THREADS = 2
+
 G = 9.81
 failures = []
 
@@ -179,9 +185,9 @@ def fluid_free_decay(args):
 
 def fluid_roll(args):
     """The rigid tank's ten roll periods at l0 = 0.005, 0.004 and 0.003 m (issue 3; about 40, 65 and
-    120 min here on two fluid threads, 1.5x faster than one on this machine: docs/performance.md): each completes without a particle leaving the tank (the fluid's guard stops
-    a run otherwise; post/stability.py's domain check on every snapshot), their P1 histories in one
-    plot (rigid-tank-roll-P1.png). Runs keep checkpoints: a stopped one continues, and a shorter
+    120 min here on FLUID_THREADS): each completes without a particle leaving the tank (the
+    fluid's guard stops a run otherwise; post/stability.py's domain check on every snapshot),
+    their P1 histories in one plot (rigid-tank-roll-P1.png). Runs keep checkpoints: a stopped one continues, and a shorter
     run of the same settings in the same folder (the 2 s runs of docs/reproduction.md, Fig. 5) is
     extended to the ten periods."""
     resolutions = args.l0 or [0.005, 0.004, 0.003]
@@ -191,8 +197,8 @@ def fluid_roll(args):
     for row, l0 in enumerate(resolutions):
         out = os.path.join(args.out, f"rigid-tank-roll-{l0}")
         rc = launch("cases/rigid-tank-roll", out,
-                    [f"fluid.l0={l0}", "fluid.threads=2", "time.end=11.68", "time.output_interval=0.05",
-                     "time.checkpoint_interval=0.1"], keep=True)
+                    [f"fluid.l0={l0}", f"fluid.threads={FLUID_THREADS}", "time.end=11.68",
+                     "time.output_interval=0.05", "time.checkpoint_interval=0.1"], keep=True)
         check(f"fluid rigid roll l0={l0}", rc == 0, "10 periods completed" if rc == 0 else "run failed")
         if rc != 0:
             continue
@@ -268,10 +274,10 @@ def gate(args):
                    [f"{out}={scheme}, rubber {rho} kg/m3" for scheme, rho, out, rc in gate_runs], cwd=ROOT)
 
 
-# The hard cases of issue 6: (label, case, --set overrides), cheapest first, two fluid threads
-# each (1.5x faster than one on the AMD EPYC machine: docs/performance.md). About 3.5-4 h there in
-# all (12 h on one thread of the Intel VM of sessions 1-9), so the resolutions are chosen (docs/stability.md, "The suite"): the 8-deg rolls at the study's
-# base l0 = 0.005 m, the 50 periods at 0.008 m (584 000 steps), the rest at their cases' own.
+# The hard cases of issue 6: (label, case, --set overrides), cheapest first, FLUID_THREADS each.
+# About 3.5-4 h in all on the AMD EPYC machine (12 h on one thread of the Intel VM of sessions
+# 1-9), so the resolutions are chosen (docs/stability.md, "The suite"): the 8-deg rolls at the
+# study's base l0 = 0.005 m, the 50 periods at 0.008 m (584 000 steps), the rest at their cases' own.
 STABILITY_SUITE = [
     ("dam-break-overturning", "cases/dam-break", ["time.end=2.0"]),
     ("rubber-gate", "cases/rubber-gate", []),
@@ -293,7 +299,7 @@ def stability(args):
     a checkpoint every 0.1 s: a suite stopped part-way continues where it was (launch keep)."""
     for label, case, sets in STABILITY_SUITE:
         out = os.path.join(args.out, "stability", label)
-        rc = launch(case, out, sets + ["fluid.threads=2", "time.checkpoint_interval=0.1"],
+        rc = launch(case, out, sets + [f"fluid.threads={FLUID_THREADS}", "time.checkpoint_interval=0.1"],
                     keep=True)
         check(f"stability {label} runs", rc == 0, f"exit {rc}")
         rc = subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "post", "stability.py"), out,

@@ -60,6 +60,9 @@ int run_modes(const ModesOptions& o) {
   const FrameModel model(beams, joints);
   const auto modes = fsi::structure::compute_modes(model, o.count);
   const std::string label = o.beam.empty() ? std::string("all") : o.beam;
+  const auto kind = [&](int i) {
+    return fsi::structure::axial_fraction(model, modes.shapes.col(i)) > 0.5 ? "axial" : "bending";
+  };
   if (o.json) {
     std::cout << "{\"beam\": \"" << fsi::json_escape(label) << "\", \"frequencies_hz\": [";
     for (int i = 0; i < modes.count(); ++i)
@@ -67,9 +70,7 @@ int run_modes(const ModesOptions& o) {
     std::cout << "], \"kinds\": [";
     for (int i = 0; i < modes.count(); ++i)
       std::cout << (i ? ", " : "") << "\""
-                << (fsi::structure::axial_fraction(model, modes.shapes.col(i)) > 0.5
-                        ? "axial"
-                        : "bending")
+                << kind(i)
                 << "\"";
     std::cout << "]}\n";
   } else {
@@ -78,9 +79,7 @@ int run_modes(const ModesOptions& o) {
     for (int i = 0; i < modes.count(); ++i)
       std::cout << std::setw(4) << i + 1 << std::setw(14) << std::fixed << std::setprecision(4)
                 << modes.frequency_hz[i] << " Hz  "
-                << (fsi::structure::axial_fraction(model, modes.shapes.col(i)) > 0.5
-                        ? "axial"
-                        : "bending")
+                << kind(i)
                 << "\n";
   }
   return 0;

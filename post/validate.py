@@ -20,6 +20,7 @@ import matplotlib
 import numpy as np
 
 import runs  # post/runs.py: keep, continue or start a long run
+from study import period_impulses, period_peaks  # post/study.py: per-period impact figures
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -187,10 +188,12 @@ def fluid_roll(args):
     """The rigid tank's ten roll periods at l0 = 0.005, 0.004 and 0.003 m (issue 3; about 40, 65 and
     120 min here on FLUID_THREADS): each completes without a particle leaving the tank (the
     fluid's guard stops a run otherwise; post/stability.py's domain check on every snapshot),
-    their P1 histories in one plot (rigid-tank-roll-P1.png). Runs keep checkpoints: a stopped one continues, and a shorter
+    their P1 histories in one plot (rigid-tank-roll-P1.png), and per period P1's peak and impulse
+    at each resolution, with one impact overlaid (rigid-tank-roll-P1-periods.png). Runs keep checkpoints: a stopped one continues, and a shorter
     run of the same settings in the same folder (the 2 s runs of docs/reproduction.md, Fig. 5) is
     extended to the ten periods."""
     resolutions = args.l0 or [0.005, 0.004, 0.003]
+    histories = {}
     fig, ax = plt.subplots(len(resolutions), 1, figsize=(11, 2.3 * len(resolutions) + 0.4), sharex=True,
                            sharey=True, squeeze=False)
     ax = ax[:, 0]
@@ -207,6 +210,7 @@ def fluid_roll(args):
         domain = next((ln for ln in st.stdout.splitlines() if " domain:" in ln), "no domain check")
         check(f"fluid rigid roll l0={l0} stays in the tank", domain.startswith("PASS"), domain)
         t, p = series(os.path.join(out, "fluid.h5"), "P1", "pressure")
+        histories[l0] = (t, p)
         ax[row].plot(t, p / 1e3, lw=0.4)
         ax[row].set_ylabel("P1 [kPa]")
         ax[row].set_title(f"l0 = {l0} m", fontsize=9)
@@ -215,6 +219,36 @@ def fluid_roll(args):
     fig.suptitle("P1 in the rigid rolling tank, ten periods (4 deg, 5.38 rad/s)")
     fig.tight_layout()
     fig.savefig(os.path.join(args.out, "rigid-tank-roll-P1.png"), dpi=110)
+    if histories:
+        plot_roll_periods(os.path.join(args.out, "rigid-tank-roll-P1-periods.png"), histories)
+
+
+def plot_roll_periods(path, histories, omega=5.38):
+    """Per roll period, P1's peak and impulse at each resolution (the figures of post/study.py's
+    impact comparison), printed and plotted, and one impact (the 5th period's) overlaid."""
+    period = 2 * math.pi / omega
+    fig, ax = plt.subplots(1, 3, figsize=(14, 3.8))
+    for l0, (t, p) in sorted(histories.items(), reverse=True):
+        tp, peak = period_peaks(t, p, period, 0.0, t[-1])
+        imp = period_impulses(t, p, period, 0.0, t[-1])
+        n = np.arange(1, len(peak) + 1)
+        print(f"[validate] P1 at l0 = {l0} m, per period: peak [kPa] "
+              + " ".join(f"{v / 1e3:.1f}" for v in peak) + "; impulse [Pa s] "
+              + " ".join(f"{v:.1f}" for v in imp), flush=True)
+        ax[0].plot(n, peak / 1e3, "o-", label=f"l0 = {l0} m")
+        ax[1].plot(n, imp, "o-", label=f"l0 = {l0} m")
+        if len(tp) >= 5:
+            m = (t > tp[4] - 0.01) & (t < tp[4] + 0.05)
+            ax[2].plot((t[m] - tp[4]) * 1e3, p[m] / 1e3, lw=0.8, label=f"l0 = {l0} m")
+    ax[0].set(xlabel="roll period", ylabel="peak P1 [kPa]", title="peak per period")
+    ax[1].set(xlabel="roll period", ylabel="impulse [Pa s]", title="time integral of P1 per period")
+    ax[2].set(xlabel="t - t(peak) [ms]", ylabel="P1 [kPa]", title="5th period's impact, aligned on its peak")
+    for a in ax:
+        a.grid(alpha=0.3)
+        a.legend(fontsize=8)
+    fig.suptitle("P1 in the rigid rolling tank at three resolutions (4 deg, 5.38 rad/s, dt = 1e-4 s)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
 
 
 def coupling(args):

@@ -58,7 +58,7 @@ ElementState element_state(const FrameModel& m, const FrameModel::Element& e, co
 }  // namespace
 
 CorotationalSolver::CorotationalSolver(FrameModel model, const StructureParams& params)
-    : model_(std::move(model)),
+    : FrameSolver(std::move(model)),
       c_(model_.rayleigh_damping(params.rayleigh_alpha1, params.rayleigh_alpha2)) {
   FSI_CHECK(params.integrator == "newmark", "structure.integrator: unknown integrator \""
                                                 << params.integrator

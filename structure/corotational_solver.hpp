@@ -37,15 +37,12 @@ class CorotationalSolver final : public FrameSolver {
 public:
   CorotationalSolver(FrameModel model, const StructureParams& params);
   std::string name() const override { return "beam-corotational"; }
-  const StructureMesh& mesh() const override { return model_.mesh(); }
   void set_loads(const Eigen::VectorXd& nodal_loads) override;
   void advance(double dt_s) override;
-  const NodalState& state() const override { return state_; }
   std::vector<double> save_state() const override;
   void restore_state(const std::vector<double>& saved) override;
   /// 1/2 v^T M v + the elements' strain energy [J] (per the beam width).
   double energy() const override;
-  const FrameModel& model() const override { return model_; }
   void set_initial_conditions(const Eigen::VectorXd& u0, const Eigen::VectorXd& v0,
                               const Eigen::VectorXd& f0) override;
   /// Static equilibrium f(u) = nodal_loads by Newton iterations in load increments.
@@ -58,10 +55,8 @@ public:
 
 private:
   void update_nodal_state();
-  FrameModel model_;
   SparseMatrix c_;
   Eigen::VectorXd u_, v_, a_, f_, f_prev_;  // reduced; f_prev_ the load at the step start
-  NodalState state_;
   int iterations_ = 0;
 };
 

@@ -6,13 +6,16 @@
 #include "structure/frame_model.hpp"
 
 #include <Eigen/Core>
+#include <utility>
 
 namespace fsi::structure {
 
 class FrameSolver : public StructureSolver {
 public:
+  const StructureMesh& mesh() const final { return model_.mesh(); }
+  const NodalState& state() const final { return state_; }
   /// The model the solver was built from (its own copy).
-  virtual const FrameModel& model() const = 0;
+  const FrameModel& model() const { return model_; }
   /// Starts from nodal displacement u0 and velocity v0 with nodal load f0 acting at t = 0 (it
   /// stays the load until the next set_loads()). The initial acceleration is consistent:
   /// M a0 = f0 - C v0 - K u0. All vectors have size 3 * nodes; values on supported DOFs are
@@ -22,6 +25,12 @@ public:
   /// Replaces the state by the static equilibrium under nodal loads f (K u = f, v = a = 0;
   /// f stays the load). Throws fsi::Error for a mechanism.
   virtual void solve_static(const Eigen::VectorXd& nodal_loads) = 0;
+
+protected:
+  explicit FrameSolver(FrameModel model) : model_(std::move(model)) {}
+
+  FrameModel model_;
+  NodalState state_;  // nodal fields of the current state, from the solver's own unknowns
 };
 
 }  // namespace fsi::structure

@@ -14,7 +14,7 @@ constexpr double kModalTag = 1002.0;  // first entry of a saved state
 }
 
 ModalSolver::ModalSolver(FrameModel model, const StructureParams& params)
-    : model_(std::move(model)) {
+    : FrameSolver(std::move(model)) {
   FSI_CHECK(params.modes >= 1, "structure.modes must be >= 1 for the modal solver, got "
                                    << params.modes);
   modes_ = compute_modes(model_, params.modes);

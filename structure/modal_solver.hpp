@@ -27,17 +27,14 @@ public:
   ModalSolver(FrameModel model, const StructureParams& params);
 
   std::string name() const override { return "modal"; }
-  const StructureMesh& mesh() const override { return model_.mesh(); }
   void set_loads(const Eigen::VectorXd& nodal_loads) override;
   void advance(double dt_s) override;
-  const NodalState& state() const override { return state_; }
   std::vector<double> save_state() const override;
   void restore_state(const std::vector<double>& saved) override;
   /// Energy of the modal field: sum_i 1/2 (q_i'^2 + w_i^2 q_i^2) [J], equal to
   /// 1/2 v^T M v + 1/2 u^T K u of the truncated fields.
   double energy() const override;
 
-  const FrameModel& model() const override { return model_; }
   /// u0 and v0 are projected on the kept modes (q = Phi^T M u0).
   void set_initial_conditions(const Eigen::VectorXd& u0, const Eigen::VectorXd& v0,
                               const Eigen::VectorXd& f0) override;
@@ -51,13 +48,11 @@ public:
 private:
   void update_nodal_state();
 
-  FrameModel model_;
   Modes modes_;
   Eigen::VectorXd c_, k_;       // per mode: 2 zeta w, w^2
   Eigen::VectorXd q_, qd_, g_;  // modal displacement, velocity, load
   double factored_dt_ = 0.0;
   std::vector<Eigen::Matrix<double, 2, 3>> step_;  // per mode: [exp(A dt) | load column]
-  NodalState state_;
 };
 
 }  // namespace fsi::structure

@@ -13,7 +13,7 @@ constexpr double kNewmarkTag = 1001.0;  // first entry of a saved state
 }
 
 NewmarkSolver::NewmarkSolver(FrameModel model, const StructureParams& params)
-    : model_(std::move(model)),
+    : FrameSolver(std::move(model)),
       c_(model_.rayleigh_damping(params.rayleigh_alpha1, params.rayleigh_alpha2)) {
   FSI_CHECK(params.integrator == "newmark" || params.integrator == "hht",
             "structure.integrator: unknown integrator \"" << params.integrator

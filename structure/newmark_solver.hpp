@@ -33,16 +33,13 @@ public:
   NewmarkSolver(FrameModel model, const StructureParams& params);
 
   std::string name() const override { return "beam-fem"; }
-  const StructureMesh& mesh() const override { return model_.mesh(); }
   void set_loads(const Eigen::VectorXd& nodal_loads) override;
   void advance(double dt_s) override;
-  const NodalState& state() const override { return state_; }
   std::vector<double> save_state() const override;
   void restore_state(const std::vector<double>& saved) override;
   /// 1/2 v^T M v + 1/2 u^T K u [J] (per the beam width).
   double energy() const override;
 
-  const FrameModel& model() const override { return model_; }
   void set_initial_conditions(const Eigen::VectorXd& u0, const Eigen::VectorXd& v0,
                               const Eigen::VectorXd& f0) override;
   void solve_static(const Eigen::VectorXd& nodal_loads) override;
@@ -50,12 +47,10 @@ public:
 private:
   void update_nodal_state();
 
-  FrameModel model_;
   SparseMatrix c_;
   Eigen::VectorXd u_, v_, a_, f_;  // reduced
   Eigen::VectorXd f_old_;           // hht: the load of the last step, f_n (reduced)
   double alpha_ = 0.0;              // hht alpha (0: average acceleration)
-  NodalState state_;
   double factored_dt_ = 0.0;
   Eigen::SimplicialLDLT<SparseMatrix> effective_;
 };

@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <malloc.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -147,6 +148,15 @@ int run_scene(const std::string& case_path, const std::string& out_dir,
 }  // namespace
 
 int main(int argc, char** argv) {
+  // glibc's malloc gives the top of its heap back to the system as soon as 128 KB are free there,
+  // and serves large blocks by mmap below a threshold that only rises as such blocks are freed:
+  // a solver that allocates and frees its step's temporaries (Eigen's CG vectors among them) then
+  // page-faults the same memory in again every step. With the neighbour lists stored once
+  // (session 14) the rolling tank at l0 = 0.005 m took 19 000 page faults in 100 steps against
+  // 5 100 with these settings, and the PPE solve 10.4 against 8.5 ms per step. Blocks of up to
+  // 32 MB come from the heap, which keeps up to 64 MB free at its top.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 64 << 20);
   spdlog::set_pattern("[fluid] %v");
   CLI::App app{"fsi-fluid: MPS fluid (modified MPS, MLParticle-SJTU style)"};
   app.require_subcommand(1);

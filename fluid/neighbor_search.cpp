@@ -75,7 +75,7 @@ void NeighborList::build(const std::vector<Eigen::Vector2d>& x, const std::vecto
   const int n = static_cast<int>(x.size());
   offsets_.assign(static_cast<std::size_t>(n) + 1, 0);
   mid_.assign(static_cast<std::size_t>(n), 0);
-  indices_.clear();
+  total_ = 0;
   if (n == 0) return;
 
   const CellGrid grid(x, radius_m);
@@ -84,89 +84,100 @@ void NeighborList::build(const std::vector<Eigen::Vector2d>& x, const std::vecto
   const long nx = grid.nx, ny = grid.ny;
   const auto cell_xy = [&](const Eigen::Vector2d& p, long& cx, long& cy) { grid.cell_xy(p, cx, cy); };
 
-  // Per-thread contiguous chunks (static schedule) -> concatenated in thread order. Each
-  // candidate is written to both parts and kept by advancing the cursor of its part: no branch on
-  // the distance, which is unpredictable once the flow has mixed the particles.
+  // Per-thread contiguous chunks of particles (static schedule). Each thread writes its lists
+  // straight into its own region of indices_, sized from what the last build counted in its chunk
+  // (+ 10 % and a margin); the regions are then moved together, so the lists are stored once (no
+  // per-thread copy: the search's share of the memory halves). A thread that runs out of room
+  // keeps counting; the pass then runs again with regions of the counted sizes (the first build,
+  // a change of thread count, or a jump of the counts). Each candidate is written to both parts
+  // of a list and kept by advancing the cursor of its part: no branch on the distance, which is
+  // unpredictable once the flow has mixed the particles.
   const double r2max = h * h;
   const double r2in = inner_ * inner_;
   const int nt = omp_get_max_threads();
-  for (auto* v : {&thread_buf_, &thread_cnt_, &thread_mid_}) v->resize(static_cast<std::size_t>(nt));
+  if (region_need_.size() != static_cast<std::size_t>(nt)) region_need_.assign(static_cast<std::size_t>(nt), 0);
   std::vector<int> chunk_begin(static_cast<std::size_t>(nt) + 1, 0);
   for (int t = 0; t <= nt; ++t) chunk_begin[static_cast<std::size_t>(t)] = static_cast<int>((long)n * t / nt);
+  std::vector<std::size_t> region(static_cast<std::size_t>(nt) + 1, 0), used(static_cast<std::size_t>(nt), 0);
 
-#pragma omp parallel num_threads(nt)
-  {
-    const auto t = static_cast<std::size_t>(omp_get_thread_num());
-    // Worked on as this thread's own locals (their storage kept from the last build by swapping):
-    // the vectors' headers side by side in thread_buf_ etc. share cache lines between the threads,
-    // written on every push (false sharing). The search was slower on 2 threads than on 1 (6.3
-    // against 5.2 ms/step, session 10); whether this was why is not measured yet (the machine was
-    // busy with the study when it was changed).
-    std::vector<int> buf, cnt, mid;
-    buf.swap(thread_buf_[t]);
-    cnt.swap(thread_cnt_[t]);
-    mid.swap(thread_mid_[t]);
-    std::vector<int> in, out;  // one particle's two parts
-    buf.clear();
-    cnt.clear();
-    mid.clear();
-    for (int i = chunk_begin[t]; i < chunk_begin[t + 1]; ++i) {
-      const std::size_t before = buf.size();
-      int kept_in = 0;
-      if (wants_list[static_cast<std::size_t>(i)]) {
-        const Eigen::Vector2d xi = x[static_cast<std::size_t>(i)];
-        long cx, cy;
-        cell_xy(xi, cx, cy);
-        const long y0 = std::max(0L, cy - 1), y1 = std::min(ny - 1, cy + 1);
-        const long x0 = std::max(0L, cx - 1), x1 = std::min(nx - 1, cx + 1);
-        std::size_t cand = 0;
-        for (long yy = y0; yy <= y1; ++yy)
-          cand += static_cast<std::size_t>(cell_start_[static_cast<std::size_t>(yy * nx + x1) + 1] -
-                                           cell_start_[static_cast<std::size_t>(yy * nx + x0)]);
-        if (in.size() < cand) in.resize(cand), out.resize(cand);
+  const auto fill = [&](bool exact) {
+    std::size_t room = 0;
+    for (int t = 0; t < nt; ++t) {
+      const std::size_t need = region_need_[static_cast<std::size_t>(t)];
+      room += need + need / 10 + 256;
+      region[static_cast<std::size_t>(t) + 1] = region[static_cast<std::size_t>(t)] + (exact ? need : need + need / 10 + 256);
+    }
+    if (indices_.capacity() < room) {  // the old lists are not needed: free them first
+      std::vector<int>().swap(indices_);
+      indices_.reserve(room);  // exactly: resize's doubling would keep twice the lists
+    }
+    indices_.resize(region[static_cast<std::size_t>(nt)]);
+    bool overflow = false;
+#pragma omp parallel num_threads(nt) reduction(|| : overflow)
+    {
+      const auto t = static_cast<std::size_t>(omp_get_thread_num());
+      std::vector<int> in, out;  // one particle's two parts
+      std::size_t pos = region[t], counted = 0;
+      for (int i = chunk_begin[t]; i < chunk_begin[t + 1]; ++i) {
         int ni = 0, no = 0;
-        for (long yy = y0; yy <= y1; ++yy) {
-          // the three cells of a row are contiguous in the sorted order
-          const int k0 = cell_start_[static_cast<std::size_t>(yy * nx + x0)];
-          const int k1 = cell_start_[static_cast<std::size_t>(yy * nx + x1) + 1];
-          for (int k = k0; k < k1; ++k) {
-            const int j = sorted_[static_cast<std::size_t>(k)];
-            const double r2 = (x[static_cast<std::size_t>(j)] - xi).squaredNorm();
-            const bool keep = (j != i) & (r2 < r2max);
-            const bool inner = r2 < r2in;
-            in[static_cast<std::size_t>(ni)] = j;
-            out[static_cast<std::size_t>(no)] = j;
-            ni += static_cast<int>(keep & inner);
-            no += static_cast<int>(keep & !inner);
+        if (wants_list[static_cast<std::size_t>(i)]) {
+          const Eigen::Vector2d xi = x[static_cast<std::size_t>(i)];
+          long cx, cy;
+          cell_xy(xi, cx, cy);
+          const long y0 = std::max(0L, cy - 1), y1 = std::min(ny - 1, cy + 1);
+          const long x0 = std::max(0L, cx - 1), x1 = std::min(nx - 1, cx + 1);
+          std::size_t cand = 0;
+          for (long yy = y0; yy <= y1; ++yy)
+            cand += static_cast<std::size_t>(cell_start_[static_cast<std::size_t>(yy * nx + x1) + 1] -
+                                             cell_start_[static_cast<std::size_t>(yy * nx + x0)]);
+          if (in.size() < cand) in.resize(cand), out.resize(cand);
+          for (long yy = y0; yy <= y1; ++yy) {
+            // the three cells of a row are contiguous in the sorted order
+            const int k0 = cell_start_[static_cast<std::size_t>(yy * nx + x0)];
+            const int k1 = cell_start_[static_cast<std::size_t>(yy * nx + x1) + 1];
+            for (int k = k0; k < k1; ++k) {
+              const int j = sorted_[static_cast<std::size_t>(k)];
+              const double r2 = (x[static_cast<std::size_t>(j)] - xi).squaredNorm();
+              const bool keep = (j != i) & (r2 < r2max);
+              const bool inner = r2 < r2in;
+              in[static_cast<std::size_t>(ni)] = j;
+              out[static_cast<std::size_t>(no)] = j;
+              ni += static_cast<int>(keep & inner);
+              no += static_cast<int>(keep & !inner);
+            }
           }
         }
-        buf.insert(buf.end(), in.begin(), in.begin() + ni);
-        buf.insert(buf.end(), out.begin(), out.begin() + no);
-        kept_in = ni;
+        counted += static_cast<std::size_t>(ni + no);
+        offsets_[static_cast<std::size_t>(i) + 1] = ni + no;  // counts; the offsets follow below
+        mid_[static_cast<std::size_t>(i)] = ni;
+        if (overflow || pos + static_cast<std::size_t>(ni + no) > region[t + 1]) {
+          overflow = true;  // keep counting only
+          continue;
+        }
+        std::copy(in.begin(), in.begin() + ni, indices_.begin() + static_cast<long>(pos));
+        std::copy(out.begin(), out.begin() + no, indices_.begin() + static_cast<long>(pos) + ni);
+        pos += static_cast<std::size_t>(ni + no);
       }
-      cnt.push_back(static_cast<int>(buf.size() - before));
-      mid.push_back(kept_in);
+      region_need_[t] = counted;
+      used[t] = pos - region[t];
     }
-    buf.swap(thread_buf_[t]);
-    cnt.swap(thread_cnt_[t]);
-    mid.swap(thread_mid_[t]);
+    return !overflow;
+  };
+  if (!fill(false)) {
+    const bool fitted = fill(true);
+    FSI_CHECK(fitted, "internal: neighbour search regions too small after counting");
   }
-  std::size_t total = 0;
-  for (int t = 0; t < nt; ++t) total += thread_buf_[static_cast<std::size_t>(t)].size();
-  indices_.resize(total);
-  std::size_t pos = 0;
-  int i = 0;
+
+  // Move the regions together (each to the left of where it was) and turn counts into offsets.
   for (int t = 0; t < nt; ++t) {
-    const auto& buf = thread_buf_[static_cast<std::size_t>(t)];
-    std::copy(buf.begin(), buf.end(), indices_.begin() + static_cast<long>(pos));
-    const auto& cnt = thread_cnt_[static_cast<std::size_t>(t)];
-    const auto& mid = thread_mid_[static_cast<std::size_t>(t)];
-    for (std::size_t q = 0; q < cnt.size(); ++q) {
-      offsets_[static_cast<std::size_t>(i) + 1] = offsets_[static_cast<std::size_t>(i)] + cnt[q];
-      mid_[static_cast<std::size_t>(i)] = offsets_[static_cast<std::size_t>(i)] + mid[q];
-      ++i;
-    }
-    pos += buf.size();
+    const auto src = indices_.begin() + static_cast<long>(region[static_cast<std::size_t>(t)]);
+    if (region[static_cast<std::size_t>(t)] != total_)
+      std::copy(src, src + static_cast<long>(used[static_cast<std::size_t>(t)]), indices_.begin() + static_cast<long>(total_));
+    total_ += used[static_cast<std::size_t>(t)];
+  }
+  for (int i = 0; i < n; ++i) {
+    offsets_[static_cast<std::size_t>(i) + 1] += offsets_[static_cast<std::size_t>(i)];
+    mid_[static_cast<std::size_t>(i)] += offsets_[static_cast<std::size_t>(i)];
   }
 }
 

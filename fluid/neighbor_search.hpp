@@ -38,19 +38,21 @@ public:
     return r_m <= inner_ ? mid_[static_cast<std::size_t>(i)] : offsets_[static_cast<std::size_t>(i) + 1];
   }
   double inner_radius() const { return inner_; }
-  std::size_t total() const { return indices_.size(); }
+  std::size_t total() const { return total_; }
   std::size_t memory_bytes() const {
-    return (offsets_.capacity() + indices_.capacity() + mid_.capacity() + cell_start_.capacity() + sorted_.capacity()) *
+    return (offsets_.capacity() + indices_.capacity() + mid_.capacity() + cell_start_.capacity() + sorted_.capacity() +
+            cell_of_.capacity()) *
            sizeof(int);
   }
 
 private:
   double radius_ = 0.0;
   double inner_ = 0.0;
-  std::vector<int> offsets_, indices_, mid_;
+  std::vector<int> offsets_, mid_;
+  std::vector<int> indices_;  // the lists in [0, total_); beyond: room of the last build's regions
+  std::size_t total_ = 0;
   std::vector<int> cell_start_, sorted_, cell_of_;
-  std::vector<std::vector<int>> thread_buf_;
-  std::vector<std::vector<int>> thread_cnt_, thread_mid_;
+  std::vector<std::size_t> region_need_;  // per thread: the pairs its chunk held at the last build
 };
 
 /// Indices 0..count-1 in the order of the cells of side `cell` [m] that NeighborList::build uses

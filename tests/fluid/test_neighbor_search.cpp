@@ -10,11 +10,19 @@
 using fsi::fluid::NeighborList;
 using Vec2 = Eigen::Vector2d;
 
+namespace {
+/// n points uniform in [lo, hi) x [y_scale lo, y_scale hi), reproducible from the seed.
+std::vector<Vec2> random_points(std::size_t n, unsigned seed, double lo, double hi, double y_scale = 1.0) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> U(lo, hi);
+  std::vector<Vec2> x(n);
+  for (auto& p : x) p = Vec2(U(rng), y_scale * U(rng));
+  return x;
+}
+}  // namespace
+
 TEST(NeighborSearch, MatchesBruteForce) {
-  std::mt19937 rng(42);
-  std::uniform_real_distribution<double> U(-0.3, 0.5);
-  std::vector<Vec2> x(1500);
-  for (auto& p : x) p = Vec2(U(rng), 0.5 * U(rng));
+  const std::vector<Vec2> x = random_points(1500, 42, -0.3, 0.5, 0.5);
   std::vector<std::uint8_t> wants(x.size(), 1);
   for (std::size_t i = 0; i < x.size(); i += 7) wants[i] = 0;
   const double r = 0.037;
@@ -32,10 +40,7 @@ TEST(NeighborSearch, MatchesBruteForce) {
 }
 
 TEST(NeighborSearch, SameListsForAnyThreadCount) {
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> U(0.0, 1.0);
-  std::vector<Vec2> x(3000);
-  for (auto& p : x) p = Vec2(U(rng), U(rng));
+  const std::vector<Vec2> x = random_points(3000, 7, 0.0, 1.0);
   std::vector<std::uint8_t> wants(x.size(), 1);
   const int saved = omp_get_max_threads();
   NeighborList a, b;
@@ -55,10 +60,7 @@ TEST(NeighborSearch, SameListsForAnyThreadCount) {
 // union the same as unsplit; end_within picks the inner part for an operator radius up to the
 // inner radius and the whole list beyond; the split is the same for any thread count.
 TEST(NeighborSearch, InnerPartHoldsExactlyTheCloserPairs) {
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> U(0.0, 0.6);
-  std::vector<Vec2> x(2500);
-  for (auto& p : x) p = Vec2(U(rng), 0.5 * U(rng));
+  const std::vector<Vec2> x = random_points(2500, 11, 0.0, 0.6, 0.5);
   std::vector<std::uint8_t> wants(x.size(), 1);
   for (std::size_t i = 0; i < x.size(); i += 5) wants[i] = 0;
   const double r = 0.04, rin = 0.027;
@@ -95,4 +97,43 @@ TEST(NeighborSearch, InnerPartHoldsExactlyTheCloserPairs) {
   }
   EXPECT_GT(inner_pairs, 0);
   EXPECT_LT(inner_pairs, static_cast<long>(split.total()));
+}
+
+// Since session 14 each thread writes its lists into a region of one buffer sized from the last
+// build's count; a build whose counts outgrow the regions (here the particles drawn together by
+// 0.6, about 2.8x the pairs) counts and runs again. A list rebuilt through growing and shrinking
+// counts, on 1 and 2 threads, stays the brute-force list of every build, in the same order as a
+// fresh list's, and total() counts only the stored pairs.
+TEST(NeighborSearch, ReusedListFollowsGrowingAndShrinkingCounts) {
+  const std::vector<Vec2> base = random_points(2000, 5, 0.0, 0.5);
+  std::vector<std::uint8_t> wants(base.size(), 1);
+  const double r = 0.03, rin = 0.02;
+  const int saved = omp_get_max_threads();
+  for (const int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    NeighborList reused;
+    for (const double scale : {1.0, 1.05, 0.6, 1.0, 0.6}) {
+      std::vector<Vec2> x(base);
+      for (auto& p : x) p *= scale;
+      reused.build(x, wants, r, rin);
+      NeighborList fresh;
+      fresh.build(x, wants, r, rin);
+      long pairs = 0;
+      for (int i = 0; i < static_cast<int>(x.size()); ++i) {
+        ASSERT_EQ(reused.begin(i), fresh.begin(i));
+        ASSERT_EQ(reused.end_within(i, rin), fresh.end_within(i, rin));
+        ASSERT_EQ(reused.end(i), fresh.end(i));
+        for (int k = reused.begin(i); k < reused.end(i); ++k) ASSERT_EQ(reused.at(k), fresh.at(k));
+        std::vector<int> got, ref;
+        for (int k = reused.begin(i); k < reused.end(i); ++k) got.push_back(reused.at(k));
+        for (int j = 0; j < static_cast<int>(x.size()); ++j)
+          if (j != i && (x[j] - x[i]).norm() < r) ref.push_back(j);
+        std::sort(got.begin(), got.end());
+        ASSERT_EQ(got, ref) << "particle " << i << ", scale " << scale << ", " << threads << " threads";
+        pairs += static_cast<long>(ref.size());
+      }
+      EXPECT_EQ(static_cast<long>(reused.total()), pairs);
+    }
+  }
+  omp_set_num_threads(saved);
 }

@@ -14,8 +14,19 @@ namespace fsi {
 
 namespace {
 
-H5::DataSet make_extendible(H5::Group& g, const std::string& name, int rank,
-                            const hsize_t* inner, const H5::PredType& type, hsize_t chunk_rows) {
+/// Access to a snapshot dataset: a chunk per snapshot, written once and not read back while the
+/// run writes, so no chunk cache. HDF5's default (1 MB per dataset) keeps each dataset's last
+/// chunk in memory after it is written: one snapshot's fields, ~2 MB (140 B per particle) in the
+/// rolling tank at l0 = 0.005 m (valgrind massif, session 14).
+H5::DSetAccPropList uncached() {
+  H5::DSetAccPropList access;
+  access.setChunkCache(H5D_CHUNK_CACHE_NSLOTS_DEFAULT, 0, H5D_CHUNK_CACHE_W0_DEFAULT);
+  return access;
+}
+
+H5::DataSet make_extendible(H5::Group& g, const std::string& name, int rank, const hsize_t* inner,
+                            const H5::PredType& type, hsize_t chunk_rows,
+                            const H5::DSetAccPropList& access = H5::DSetAccPropList::DEFAULT) {
   std::vector<hsize_t> dims(rank, 0), maxdims(rank, H5S_UNLIMITED), chunk(rank, chunk_rows);
   for (int i = 1; i < rank; ++i) {
     dims[i] = maxdims[i] = chunk[i] = inner[i - 1];
@@ -23,7 +34,7 @@ H5::DataSet make_extendible(H5::Group& g, const std::string& name, int rank,
   H5::DataSpace space(rank, dims.data(), maxdims.data());
   H5::DSetCreatPropList props;
   props.setChunk(rank, chunk.data());
-  return g.createDataSet(name, type, space, props);
+  return g.createDataSet(name, type, space, props, access);
 }
 
 /// Appends `rows` rows to an extendible dataset whose other dimensions are fixed.
@@ -269,19 +280,19 @@ void ResultsFile::define_snapshots(int points, const std::vector<Field>& fields,
       }
       s.times = t;
       truncate_rows(s.snap_time, keep);
-      s.snap_pos = g.openDataSet("positions");
+      s.snap_pos = g.openDataSet("positions", uncached());
       truncate_rows(s.snap_pos, keep);
       for (const auto& f : fields) {
         if (!g.nameExists(f.name)) {  // a field a newer build writes: NaN in the snapshots before the resume
           hsize_t fi[2] = {static_cast<hsize_t>(points), static_cast<hsize_t>(f.components)};
-          s.snap_fields.push_back(make_extendible(g, f.name, 3, fi, H5::PredType::NATIVE_DOUBLE, 1));
+          s.snap_fields.push_back(make_extendible(g, f.name, 3, fi, H5::PredType::NATIVE_DOUBLE, 1, uncached()));
           string_attr(s.snap_fields.back(), "unit", f.unit);
           const std::vector<double> nan(static_cast<std::size_t>(points) * f.components,
                                         std::numeric_limits<double>::quiet_NaN());
           for (hsize_t r = 0; r < keep; ++r) append_rows(s.snap_fields.back(), nan.data(), 1, H5::PredType::NATIVE_DOUBLE);
           continue;
         }
-        s.snap_fields.push_back(g.openDataSet(f.name));
+        s.snap_fields.push_back(g.openDataSet(f.name, uncached()));
         truncate_rows(s.snap_fields.back(), keep);
       }
       return;
@@ -291,12 +302,12 @@ void ResultsFile::define_snapshots(int points, const std::vector<Field>& fields,
     string_attr(s.snap_time, "unit", "s");
     const hsize_t chunk_rows = 1;
     hsize_t inner[2] = {static_cast<hsize_t>(points), 3};
-    s.snap_pos = make_extendible(g, "positions", 3, inner, H5::PredType::NATIVE_DOUBLE, chunk_rows);
+    s.snap_pos = make_extendible(g, "positions", 3, inner, H5::PredType::NATIVE_DOUBLE, chunk_rows, uncached());
     string_attr(s.snap_pos, "unit", "m");
     for (const auto& f : fields) {
       hsize_t fi[2] = {static_cast<hsize_t>(points), static_cast<hsize_t>(f.components)};
       s.snap_fields.push_back(
-          make_extendible(g, f.name, 3, fi, H5::PredType::NATIVE_DOUBLE, chunk_rows));
+          make_extendible(g, f.name, 3, fi, H5::PredType::NATIVE_DOUBLE, chunk_rows, uncached()));
       string_attr(s.snap_fields.back(), "unit", f.unit);
     }
     if (s.polyline) {

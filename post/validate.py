@@ -225,7 +225,7 @@ def fluid_roll(args):
 
 def plot_roll_periods(path, histories, omega=5.38):
     """Per roll period, P1's peak and impulse at each resolution (the figures of post/study.py's
-    impact comparison), printed and plotted, and one impact (the 5th period's) overlaid."""
+    impact comparison), printed and plotted, and one impact (the 5th period's) overlaid from its onset."""
     period = 2 * math.pi / omega
     fig, ax = plt.subplots(1, 3, figsize=(14, 3.8))
     for l0, (t, p) in sorted(histories.items(), reverse=True):
@@ -237,16 +237,18 @@ def plot_roll_periods(path, histories, omega=5.38):
               + " ".join(f"{v:.1f}" for v in imp), flush=True)
         ax[0].plot(n, peak / 1e3, "o-", label=f"l0 = {l0} m")
         ax[1].plot(n, imp, "o-", label=f"l0 = {l0} m")
-        if len(tp) >= 5:
-            m = (t > tp[4] - 0.01) & (t < tp[4] + 0.05)
-            ax[2].plot((t[m] - tp[4]) * 1e3, p[m] / 1e3, lw=0.8, label=f"l0 = {l0} m")
+        if len(tp) >= 5:  # the 5th period's impact from its onset (P1 first above 5 % of its peak)
+            w = (t >= 4 * period) & (t < 5 * period)
+            t0 = t[w][np.argmax(p[w] > 0.05 * peak[4])]
+            m = (t > t0 - 0.005) & (t < t0 + 0.05)
+            ax[2].plot((t[m] - t0) * 1e3, p[m] / 1e3, lw=0.8, label=f"l0 = {l0} m")
     ax[0].set(xlabel="roll period", ylabel="peak P1 [kPa]", title="peak per period")
     ax[1].set(xlabel="roll period", ylabel="impulse [Pa s]", title="time integral of P1 per period")
-    ax[2].set(xlabel="t - t(peak) [ms]", ylabel="P1 [kPa]", title="5th period's impact, aligned on its peak")
+    ax[2].set(xlabel="t - t(onset) [ms]", ylabel="P1 [kPa]", title="5th period's impact, from its onset")
     for a in ax:
         a.grid(alpha=0.3)
         a.legend(fontsize=8)
-    fig.suptitle("P1 in the rigid rolling tank at three resolutions (4 deg, 5.38 rad/s, dt = 1e-4 s)")
+    fig.suptitle("P1 in the rigid rolling tank, per roll period (4 deg, 5.38 rad/s, dt = 1e-4 s)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 

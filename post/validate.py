@@ -20,6 +20,7 @@ import matplotlib
 import numpy as np
 
 import runs  # post/runs.py: keep, continue or start a long run
+from bench import machine  # post/bench.py: CPU, cores, memory, kernel
 from study import period_impulses, period_peaks  # post/study.py: per-period impact figures
 
 matplotlib.use("Agg")
@@ -333,14 +334,50 @@ STABILITY_SUITE = [
 def stability(args):
     """Every scene of STABILITY_SUITE run to its end and checked by post/stability.py. Each keeps
     a checkpoint every 0.1 s: a suite stopped part-way continues where it was (launch keep)."""
+    rows = []
     for label, case, sets in STABILITY_SUITE:
         out = os.path.join(args.out, "stability", label)
         rc = launch(case, out, sets + [f"fluid.threads={FLUID_THREADS}", "time.checkpoint_interval=0.1"],
                     keep=True)
         check(f"stability {label} runs", rc == 0, f"exit {rc}")
+        report = os.path.join(out, "stability.json")
         rc = subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "post", "stability.py"), out,
-                             "--json", os.path.join(out, "stability.json")], cwd=ROOT).returncode
+                             "--json", report], cwd=ROOT).returncode
         check(f"stability {label} checks", rc == 0, "post/stability.py (bounds stated there)")
+        rows.append(stability_row(label, case, sets, out, report))
+        write_stability_summary(os.path.join(args.out, "stability", "summary.md"), rows)
+
+
+def stability_row(label, case, sets, out, report):
+    """One line of the suite's summary: the scene, how its run ended and what it cost, and its
+    checks (the failed ones by name and detail)."""
+    try:
+        with open(os.path.join(out, "summary.json")) as f:
+            summary = json.load(f)
+    except (OSError, ValueError):
+        summary = {}
+    try:
+        with open(report) as f:
+            checks = json.load(f)
+    except (OSError, ValueError):
+        checks = []
+    failed = [c for c in checks if not c["ok"]]
+    scheme = summary.get("choices", {}).get("coupling.scheme", "")
+    verdict = ("all {} pass".format(len(checks)) if checks and not failed else
+               "; ".join(f"**{c['check']}** failed: {c['detail']}" for c in failed) or "not checked")
+    return (f"| {label} | `{case}` {' '.join(sets)} | {summary.get('status', 'not run')} | "
+            f"{summary.get('simulated_time_s', 0):g} s | {summary.get('wall_time_s', 0):.0f} s | "
+            f"{summary.get('counts', {}).get('particles', '')} | {scheme} | {verdict} |")
+
+
+def write_stability_summary(path, rows):
+    with open(path, "w") as f:
+        f.write(f"# `./fsi validate stability` ({machine()})\n\n"
+                f"Fluid threads {FLUID_THREADS}; the checks and their bounds: post/stability.py, docs/stability.md."
+                " Wall time: summary.json's, summed over the parts of a run continued from checkpoints.\n\n"
+                "| scene | case and settings | run | simulated | wall | particles | coupling | checks |\n"
+                "|---|---|---|---|---|---|---|---|\n")
+        f.write("\n".join(rows) + "\n")
 
 
 def main():

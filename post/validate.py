@@ -330,6 +330,14 @@ STABILITY_SUITE = [
     ("rigid-roll-50T", "cases/rigid-tank-roll", ["fluid.l0=0.008", "time.end=58.4", "time.output_interval=0.1"]),
 ]
 
+# Checks a scene is known to fail, with the reason: reported as XFAIL, not counted as failures
+# (and reported as XPASS, counted, should they pass: the reason is then out of date).
+KNOWN_FAILURES = {
+    ("elastic-roll-8deg", "interface energy"):
+        "the paper's weak scheme (the case's) makes energy at this tank's interface: "
+        "docs/stability.md, 'Energy made at the interface'; coupling.scheme = \"auto\" picks implicit here",
+}
+
 
 def stability(args):
     """Every scene of STABILITY_SUITE run to its end and checked by post/stability.py. Each keeps
@@ -341,11 +349,33 @@ def stability(args):
                     keep=True)
         check(f"stability {label} runs", rc == 0, f"exit {rc}")
         report = os.path.join(out, "stability.json")
-        rc = subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "post", "stability.py"), out,
-                             "--json", report], cwd=ROOT).returncode
-        check(f"stability {label} checks", rc == 0, "post/stability.py (bounds stated there)")
+        subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "post", "stability.py"), out, "--json", report],
+                       cwd=ROOT)
+        judge_stability(label, report)
         rows.append(stability_row(label, case, sets, out, report))
         write_stability_summary(os.path.join(args.out, "stability", "summary.md"), rows)
+
+
+def judge_stability(label, report):
+    """PASS when every check of post/stability.py's report passes but the scene's known failures
+    (KNOWN_FAILURES), which are reported as XFAIL; a known failure that passes is an XPASS."""
+    try:
+        with open(report) as f:
+            checks = json.load(f)
+    except (OSError, ValueError):
+        return check(f"stability {label} checks", False, f"no report {report}")
+    unexpected = []
+    for c in checks:
+        reason = KNOWN_FAILURES.get((label, c["check"]))
+        if reason and not c["ok"]:
+            print(f"XFAIL stability {label} {c['check']}: {c['detail']} (known: {reason})", flush=True)
+        elif reason:
+            print(f"XPASS stability {label} {c['check']}: passes, though known to fail ({reason})", flush=True)
+            unexpected.append(c["check"] + " (XPASS)")
+        elif not c["ok"]:
+            unexpected.append(c["check"])
+    check(f"stability {label} checks", checks and not unexpected,
+          f"{len(checks)} checks of post/stability.py" + (f"; failed: {', '.join(unexpected)}" if unexpected else ""))
 
 
 def stability_row(label, case, sets, out, report):
@@ -364,7 +394,8 @@ def stability_row(label, case, sets, out, report):
     failed = [c for c in checks if not c["ok"]]
     scheme = summary.get("choices", {}).get("coupling.scheme", "")
     verdict = ("all {} pass".format(len(checks)) if checks and not failed else
-               "; ".join(f"**{c['check']}** failed: {c['detail']}" for c in failed) or "not checked")
+               "; ".join(f"**{c['check']}** failed{' (known)' if (label, c['check']) in KNOWN_FAILURES else ''}: "
+                         f"{c['detail']}" for c in failed) or "not checked")
     return (f"| {label} | `{case}` {' '.join(sets)} | {summary.get('status', 'not run')} | "
             f"{summary.get('simulated_time_s', 0):g} s | {summary.get('wall_time_s', 0):.0f} s | "
             f"{summary.get('counts', {}).get('particles', '')} | {scheme} | {verdict} |")

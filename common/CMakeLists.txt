@@ -8,6 +8,7 @@ add_library(fsi_common
   protocol.cpp
   checkpoint.cpp
   transport.cpp
+  tank_motion.cpp
 )
 target_include_directories(fsi_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fsi_common PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus spdlog::spdlog cppzmq

@@ -150,6 +150,9 @@ struct StructureParams {
   double rayleigh_alpha1 = 0.0;         ///< mass-proportional damping [1/s]
   double rayleigh_alpha2 = 0.0;         ///< stiffness-proportional damping [s]
   bool gravity = false;                 ///< apply self-weight to the structure
+  /// The tank's motion as loads on the beams, which are solved in the tank frame: the centrifugal
+  /// and Euler body forces of the roll (structure/frame_model.hpp, motion_loads).
+  bool motion_loads = false;
   std::string command;                  ///< alternative executable speaking the protocol (coupled runs)
 };
 

@@ -595,6 +595,7 @@ Case build_case(const toml::table& root, Context& ctx, const std::string& direct
     p.rayleigh_alpha1 = s.number("rayleigh_alpha1", p.rayleigh_alpha1, non_negative(), "[1/s]");
     p.rayleigh_alpha2 = s.number("rayleigh_alpha2", p.rayleigh_alpha2, non_negative(), "[s]");
     p.gravity = s.boolean("gravity", p.gravity);
+    p.motion_loads = s.boolean("motion_loads", p.motion_loads);
     p.command = s.string("command", "");
     s.finish();
   }

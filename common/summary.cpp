@@ -24,6 +24,7 @@ std::vector<std::string> active_effects(const Case& c) {
     if (c.structure.rayleigh_alpha1 > 0.0 || c.structure.rayleigh_alpha2 > 0.0)
       e.push_back("rayleigh-damping");
     if (c.structure.gravity && c.gravity.norm() > 0.0) e.push_back("structure-gravity");
+    if (c.structure.motion_loads && c.motion.active()) e.push_back("structure-motion-loads");
     if (!c.loads.empty() && !c.has_fluid()) e.push_back("prescribed-loads");
   }
   if (c.coupled()) e.push_back("coupling");

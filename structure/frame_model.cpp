@@ -2,6 +2,7 @@
 
 #include <functional>
 
+#include <Eigen/Geometry>
 #include <Eigen/SparseCholesky>
 
 #include "common/error.hpp"
@@ -348,10 +349,32 @@ Eigen::VectorXd FrameModel::self_weight(const Vec2& g) const {
   return f;
 }
 
+Eigen::VectorXd FrameModel::motion_loads(const TankKinematics& motion, double t) const {
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(nodal_size());
+  if (!motion.active()) return f;
+  const double w = motion.rate(t), dw = motion.acceleration(t);
+  const Vec2 p = motion.pivot();
+  // per unit mass: w^2 r - dw e_z x r, linear in x, so the end values give the exact consistent loads
+  const auto body = [&](const Vec2& x) {
+    const Vec2 r = x - p;
+    return Vec2(w * w * r - dw * Vec2(-r.y(), r.x()));
+  };
+  for (const auto& e : elements_) {
+    const double m = beams_[e.beam].mass_per_length();
+    const Vec2 a = mesh_.nodes[e.nodes[0]], c = mesh_.nodes[e.nodes[1]];
+    const Vec6 fe = consistent_line_load_global(a, c, m * body(a), m * body(c));
+    f.segment<3>(3 * e.nodes[0]) += fe.head<3>();
+    f.segment<3>(3 * e.nodes[1]) += fe.tail<3>();
+  }
+  return f;
+}
+
 Eigen::VectorXd FrameModel::external_loads(const std::vector<LoadSpec>& loads, double t,
-                                           const StructureParams& params, const Vec2& g) const {
+                                           const StructureParams& params, const Vec2& g,
+                                           const TankKinematics& motion) const {
   Eigen::VectorXd f = pressure_loads(loads, t);
-  if (params.gravity) f += self_weight(g);
+  if (params.gravity) f += self_weight(Eigen::Rotation2Dd(-motion.angle(t)) * g);
+  if (params.motion_loads) f += motion_loads(motion, t);
   return f;
 }
 

@@ -15,6 +15,7 @@
 
 #include "common/case.hpp"
 #include "common/structure_interface.hpp"
+#include "common/tank_motion.hpp"
 #include "structure/frame_element.hpp"
 
 #include <Eigen/Core>
@@ -73,9 +74,19 @@ public:
   Eigen::VectorXd pressure_loads(const std::vector<LoadSpec>& loads, double t_s) const;
   /// Nodal consistent self-weight loads of rho A g [N/m] for gravity g [m/s^2] (tank frame).
   Eigen::VectorXd self_weight(const Vec2& gravity_m_s2) const;
-  /// pressure_loads(loads, t) plus self_weight(gravity) if params.gravity.
+  /// Nodal consistent loads of the tank frame's inertial body force at time t on the beams at
+  /// their rest positions: rho A (theta'^2 r - theta'' e_z x r) [N/m], r = x - pivot, the
+  /// centrifugal and Euler forces of the roll (a point fixed in the tank accelerates by
+  /// theta'' e_z x r - theta'^2 r). The Coriolis force of the beams' own motion, -2 theta' e_z x
+  /// u', and the change of r with the displacement are left out (small-displacement loads; both
+  /// vanish with the beams' motion relative to the tank). Zero without motion.
+  Eigen::VectorXd motion_loads(const TankKinematics& motion, double t_s) const;
+  /// pressure_loads(loads, t), plus self_weight if params.gravity, of gravity turned into the
+  /// tank frame at t (R(-theta(t)) g: it stays vertical while the tank rolls), plus
+  /// motion_loads(motion, t) if params.motion_loads.
   Eigen::VectorXd external_loads(const std::vector<LoadSpec>& loads, double t_s,
-                                 const StructureParams& params, const Vec2& gravity_m_s2) const;
+                                 const StructureParams& params, const Vec2& gravity_m_s2,
+                                 const TankKinematics& motion = TankKinematics()) const;
 
   /// Displacement [m] (global x, y) of the point at arc-length fraction s in [0, 1] of `beam`,
   /// interpolated inside its element with the element shape functions (linear axially,

@@ -8,6 +8,7 @@
 #include "common/error.hpp"
 #include "common/results.hpp"
 #include "common/summary.hpp"
+#include "common/tank_motion.hpp"
 #include "structure/frame_model.hpp"
 #include "structure/modal_analysis.hpp"
 #include "structure/participant.hpp"
@@ -149,17 +150,18 @@ int run_scene(const std::string& case_path, const std::string& out_dir,
       } else {
         const double dt = scene.time.dt_s;
         const long steps = scene.time.steps(), every = scene.time.output_every();
+        const fsi::TankKinematics motion(scene.motion);  // the beams are solved in the tank frame
         double t_solve = 0.0, t_out = 0.0;
         solver->set_initial_conditions(
             Eigen::VectorXd::Zero(model.nodal_size()), Eigen::VectorXd::Zero(model.nodal_size()),
-            model.external_loads(scene.loads, 0.0, scene.structure, scene.gravity));
+            model.external_loads(scene.loads, 0.0, scene.structure, scene.gravity, motion));
         sample(0.0);
         output.snapshot(0.0, solver->state());
         auto last_report = Clock::now();
         for (long n = 1; n <= steps; ++n) {
           const double time = static_cast<double>(n) * dt;
           t = Clock::now();
-          solver->set_loads(model.external_loads(scene.loads, time, scene.structure, scene.gravity));
+          solver->set_loads(model.external_loads(scene.loads, time, scene.structure, scene.gravity, motion));
           solver->advance(dt);
           t_solve += seconds_since(t);
           t = Clock::now();

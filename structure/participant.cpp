@@ -4,6 +4,7 @@
 #include "common/checkpoint.hpp"
 #include "common/error.hpp"
 #include "common/protocol.hpp"
+#include "common/tank_motion.hpp"
 #include "common/transport.hpp"
 #include "structure/registry.hpp"
 #include "structure/structure_output.hpp"
@@ -46,9 +47,10 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
     const auto start = static_cast<std::uint64_t>(welcome.start_window);
     const double t_start = static_cast<double>(start * welcome.k) * welcome.dt_fluid_s;
     const Vec2 g = scene.gravity;
+    const TankKinematics motion(scene.motion);  // the beams are solved in the tank frame
     solver->set_initial_conditions(Eigen::VectorXd::Zero(model.nodal_size()),
                                    Eigen::VectorXd::Zero(model.nodal_size()),
-                                   model.external_loads(scene.loads, 0.0, scene.structure, g));
+                                   model.external_loads(scene.loads, 0.0, scene.structure, g, motion));
     auto reply = [&](std::uint64_t window, double compute_s) {
       const auto& st = solver->state();
       protocol::StructureResult r;
@@ -128,7 +130,7 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
       const long end_step = static_cast<long>(w + 1) * welcome.k;
       const double t = static_cast<double>(end_step) * welcome.dt_fluid_s;
       Eigen::VectorXd loads = Eigen::Map<const Eigen::VectorXd>(adv.loads.data(), adv.loads.size());
-      loads += model.external_loads(scene.loads, t, scene.structure, g);
+      loads += model.external_loads(scene.loads, t, scene.structure, g, motion);
       solver->set_loads(loads);
       solver->advance(dt_s);
       FSI_CHECK(solver->state().displacement.allFinite(),

@@ -87,3 +87,19 @@ TEST(Motion, UnknownKind) {
   m.kind = "heave";
   EXPECT_THROW(TankMotion{m}, fsi::Error);
 }
+
+// The angular acceleration (common/tank_motion.hpp, used for the beams' Euler loads) is the
+// derivative of the rate: in the ramp up, in the steady part and in the ramp down (central
+// difference, O(h^2) ~ 1e-8 relative here), and A omega^2 sin at a steady-state extreme.
+TEST(Motion, AccelerationIsTheRateDerivative) {
+  const TankMotion tm(roll(4.0, 5.38, 0.5, 3.0));
+  const double h = 1e-5;
+  for (double t : {0.1, 0.3, 0.49, 1.0, 1.7, 2.6, 2.9}) {
+    const double fd = (tm.rate(t + h) - tm.rate(t - h)) / (2 * h);
+    EXPECT_NEAR(tm.acceleration(t), fd, 1e-7 * std::abs(fd) + 1e-8) << "t = " << t;
+  }
+  const TankMotion steady(roll(4.0, 5.38));
+  const double t = M_PI / 2 / 5.38;
+  EXPECT_NEAR(steady.acceleration(t), -4.0 * M_PI / 180.0 * 5.38 * 5.38, 1e-12);
+  EXPECT_EQ(TankMotion().acceleration(1.0), 0.0);
+}

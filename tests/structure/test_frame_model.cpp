@@ -163,6 +163,35 @@ TEST(FrameModel, LoadResultants) {
   EXPECT_LT((re - rg - ru).norm(), 1e-12 * q * l);
   (void)me;
 
+  // In a rolling tank (motion.kind = "roll") the beams are solved in the tank frame: gravity is
+  // turned by -theta(t), and with structure.motion_loads the roll's centrifugal and Euler body
+  // forces are added. Their consistent nodal loads have the resultant of the exact field,
+  // m l (theta'^2 r_c - theta'' e_z x r_c), r_c the beam's centre from the pivot (the field is
+  // linear along the beam), to round-off.
+  MotionParams roll;
+  roll.kind = "roll";
+  roll.amplitude_deg = 4.0;
+  roll.omega_rad_s = 5.38;
+  roll.pivot = {0.45, 0.0};
+  const TankKinematics motion(roll);
+  const double t = 0.37, th = motion.angle(t), w = motion.rate(t), dw = motion.acceleration(t);
+  const Vec2 gt(-std::sin(-th) * g.y(), std::cos(-th) * g.y());  // R(-theta) (0, g_y)
+  auto [rr, mr] = resultant(model.external_loads({}, t, params, g, motion));
+  EXPECT_LT((rr - b.mass_per_length() * l * gt).norm(), 1e-12 * b.mass_per_length() * l * 9.81);
+  EXPECT_GT(std::abs(rr.x()), 0.01 * std::abs(rr.y()));  // the turned gravity has a tank-x part
+  (void)mr;
+  const Vec2 rc = 0.5 * (b.start + b.end) - roll.pivot;
+  const Vec2 field = w * w * rc - dw * Vec2(-rc.y(), rc.x());
+  auto [rm, mm] = resultant(model.motion_loads(motion, t));
+  EXPECT_LT((rm - b.mass_per_length() * l * field).norm(), 1e-12 * b.mass_per_length() * l * field.norm());
+  (void)mm;
+  params.gravity = false;
+  params.motion_loads = true;
+  auto [rx, mx] = resultant(model.external_loads({}, t, params, g, motion));
+  EXPECT_LT((rx - rm).norm(), 1e-14 * rm.norm());
+  (void)mx;
+  EXPECT_EQ(model.motion_loads(TankKinematics(), t).norm(), 0.0);
+
   const std::string msg = [&] {
     try {
       LoadSpec bad = uniform;

@@ -317,6 +317,7 @@ def check_structure(run, rep, wall):
     with h5py.File(path, "r") as f:
         c = f["probes/interface"]
         gravity = str(attr(f, "structure.gravity", "false")).lower() in ("true", "1")
+        motion_loads = str(attr(f, "structure.motion_loads", "false")).lower() in ("true", "1")
         ff = np.stack([c["force_fluid_x"][()], c["force_fluid_y"][()]], axis=1)
         fs = np.stack([c["force_structure_x"][()], c["force_structure_y"][()]], axis=1)
         es, w = c["structure_energy"][()], c["work"][()]
@@ -325,14 +326,17 @@ def check_structure(run, rep, wall):
     gap = float(np.abs(ff - fs).max())
     rep.check("forces", gap <= FORCE_RTOL * scale,
               f"largest fluid/structure force difference {gap:.3g} N/m, {FORCE_RTOL:g} x {scale:.4g} N/m allowed")
-    if gravity:
-        print("skip structure energy: structure.gravity is on")
-        return
-    excess = es - w
-    i = int(np.argmax(excess))
-    allowed = ENERGY_MARGIN * max(float(np.abs(w).max()), float(es.max()), 1e-12)
-    rep.check("structure energy", excess[i] <= allowed,
-              f"largest energy over the fluid's work {excess[i]:.4g} J/m at t = {t[i]:.4f} s, allowed {allowed:.4g} J/m")
+    if gravity or motion_loads:
+        # the beams' energy then also changes by the work of their weight and of the tank's
+        # motion, which no file records: only the interface's balance below holds
+        print("skip structure energy: structure.gravity or structure.motion_loads is on")
+    else:
+        excess = es - w
+        i = int(np.argmax(excess))
+        allowed = ENERGY_MARGIN * max(float(np.abs(w).max()), float(es.max()), 1e-12)
+        rep.check("structure energy", excess[i] <= allowed,
+                  f"largest energy over the fluid's work {excess[i]:.4g} J/m at t = {t[i]:.4f} s, "
+                  f"allowed {allowed:.4g} J/m")
     # The interface makes no energy: the work the elastic walls do on the fluid (fluid.h5
     # wall_work, which holds only them when the scene has no motion) and the work the fluid does on
     # the beams (coupling.h5) cancel. Both growing is the added-mass instability of a partitioned

@@ -326,16 +326,30 @@ def check_structure(run, rep, wall):
     gap = float(np.abs(ff - fs).max())
     rep.check("forces", gap <= FORCE_RTOL * scale,
               f"largest fluid/structure force difference {gap:.3g} N/m, {FORCE_RTOL:g} x {scale:.4g} N/m allowed")
+    # The beams' energy changes by the fluid's work and, with structure.gravity or motion_loads, by
+    # the work of their weight and of the tank's motion: structure.h5 /probes/energy/external_work
+    # (since session 14; NaN before a resume by an older build).
+    w_ext, ext_label = np.zeros_like(w), ""
     if gravity or motion_loads:
-        # the beams' energy then also changes by the work of their weight and of the tank's
-        # motion, which no file records: only the interface's balance below holds
-        print("skip structure energy: structure.gravity or structure.motion_loads is on")
-    else:
-        excess = es - w
+        sp = os.path.join(run, "structure.h5")
+        ext = None
+        if os.path.exists(sp):
+            with h5py.File(sp, "r") as f:
+                e = f.get("probes/energy")
+                if e is not None and "external_work" in e:
+                    ext = (e["time"][()], e["external_work"][()])
+        if ext is None or not np.isfinite(ext[1]).all():
+            print("skip structure energy: structure.gravity or motion_loads is on and structure.h5 has no "
+                  "external_work for every sample (written by an older build)")
+            w_ext = None
+        else:
+            w_ext, ext_label = np.interp(t, ext[0], ext[1]), " and its own loads' work"
+    if w_ext is not None:
+        excess = es - w - w_ext
         i = int(np.argmax(excess))
-        allowed = ENERGY_MARGIN * max(float(np.abs(w).max()), float(es.max()), 1e-12)
+        allowed = ENERGY_MARGIN * max(float(np.abs(w).max()), float(np.abs(w_ext).max()), float(es.max()), 1e-12)
         rep.check("structure energy", excess[i] <= allowed,
-                  f"largest energy over the fluid's work {excess[i]:.4g} J/m at t = {t[i]:.4f} s, "
+                  f"largest energy over the fluid's work{ext_label} {excess[i]:.4g} J/m at t = {t[i]:.4f} s, "
                   f"allowed {allowed:.4g} J/m")
     # The interface makes no energy: the work the elastic walls do on the fluid (fluid.h5
     # wall_work, which holds only them when the scene has no motion) and the work the fluid does on

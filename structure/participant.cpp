@@ -51,6 +51,12 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
     solver->set_initial_conditions(Eigen::VectorXd::Zero(model.nodal_size()),
                                    Eigen::VectorXd::Zero(model.nodal_size()),
                                    model.external_loads(scene.loads, 0.0, scene.structure, g, motion));
+    // The work of the beams' own loads (weight, the tank's motion, prescribed pressures) on their
+    // motion, for the energy budget of post/stability.py: per window the mean of the window's and
+    // the previous window's loads times the displacement increment (the pairing the coupler's
+    // fluid work uses, exact for average-acceleration Newmark).
+    double external_work = 0.0;
+    Eigen::VectorXd f_ext_prev = model.external_loads(scene.loads, t_start, scene.structure, g, motion);
     auto reply = [&](std::uint64_t window, double compute_s) {
       const auto& st = solver->state();
       protocol::StructureResult r;
@@ -71,13 +77,14 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
       FSI_CHECK(was == solver->name(), "structure checkpoint of window " << start << " was written by "
                                            << was << ", this run uses " << solver->name());
       solver->restore_state(r.f64s("state"));
+      if (!r.at_end()) external_work = r.f64("external_work");  // not in checkpoints before session 14
       r.finish();
       spdlog::info("resumed at window {} (t = {} s)", start, t_start);
     }
     StructureOutput out((std::filesystem::path(out_dir) / "structure.h5").string(), scene, model,
                         start > 0 ? t_start : -1.0);
     if (start == 0) {
-      out.sample(0.0, solver->state(), solver->energy());
+      out.sample(0.0, solver->state(), solver->energy(), external_work);
       out.snapshot(0.0, solver->state());
     }
     reply(start, 0.0);  // the initial (or restored) state, for the first window's kinematics
@@ -87,6 +94,8 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
     // a Rewind), so that a repeated window leaves nothing behind in structure.h5.
     const bool implicit = welcome.scheme == 1;
     std::vector<double> window_start_state;
+    double window_start_work = 0.0;
+    Eigen::VectorXd window_start_f_ext;
     bool snapshot_due = false;
     double snapshot_t = 0.0;
     std::uint64_t w = start;
@@ -99,6 +108,8 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
                                       << ", scheme " << (implicit ? "implicit" : "weak") << ")");
         w = f.header.window;
         solver->restore_state(window_start_state);
+        external_work = window_start_work;
+        f_ext_prev = window_start_f_ext;
         out.file().discard_after(static_cast<double>(w * welcome.k) * welcome.dt_fluid_s);
         snapshot_due = false;
         continue;
@@ -112,6 +123,7 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
         protocol::Writer state;
         state.str(solver->name());
         state.f64s(solver->save_state());
+        state.f64(external_work);
         link.send(protocol::encode_reason(protocol::MessageType::CheckpointDone, w,
                                           checkpoint::save(out_dir, "structure", w, state).string()));
         f = receive();
@@ -126,19 +138,27 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
                                                                << w);
       FSI_CHECK(std::abs(adv.dt_s - dt_s) <= 1e-12 * dt_s,
                 "StructureAdvance dt " << adv.dt_s << " s differs from k dt_f = " << dt_s);
-      if (implicit) window_start_state = solver->save_state();
+      if (implicit) {
+        window_start_state = solver->save_state();
+        window_start_work = external_work;
+        window_start_f_ext = f_ext_prev;
+      }
       const long end_step = static_cast<long>(w + 1) * welcome.k;
       const double t = static_cast<double>(end_step) * welcome.dt_fluid_s;
       Eigen::VectorXd loads = Eigen::Map<const Eigen::VectorXd>(adv.loads.data(), adv.loads.size());
-      loads += model.external_loads(scene.loads, t, scene.structure, g, motion);
+      const Eigen::VectorXd f_ext = model.external_loads(scene.loads, t, scene.structure, g, motion);
+      loads += f_ext;
+      const Eigen::VectorXd u_before = solver->state().displacement;
       solver->set_loads(loads);
       solver->advance(dt_s);
+      external_work += 0.5 * (f_ext_prev + f_ext).dot(solver->state().displacement - u_before);
+      f_ext_prev = f_ext;
       FSI_CHECK(solver->state().displacement.allFinite(),
                 "structure diverged in window " << w << " (t = " << t << " s)");
       const double compute =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       reply(w + 1, compute);
-      out.sample(t, solver->state(), solver->energy());
+      out.sample(t, solver->state(), solver->energy(), external_work);
       if (end_step / every != (end_step - welcome.k) / every) {
         if (implicit) {
           snapshot_due = true;

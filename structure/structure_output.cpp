@@ -21,7 +21,7 @@ StructureOutput::StructureOutput(const std::string& path, const Case& scene,
     probes_.push_back({p.name, out_.add_probe(p.name, {{"displacement", "m"}}), b, p.s,
                        scene.beams[b].outward_normal()});
   }
-  energy_ = out_.add_probe("energy", {{"energy", "J"}});
+  energy_ = out_.add_probe("energy", {{"energy", "J"}, {"external_work", "J"}});
   out_.define_snapshots(mesh.node_count(),
                         {{"displacement", "m", 3}, {"velocity", "m/s", 3}, {"rotation", "rad", 1}},
                         mesh.elements);
@@ -35,10 +35,10 @@ StructureOutput::probe_values(const NodalState& st) const {
   return v;
 }
 
-void StructureOutput::sample(double t, const NodalState& st, double energy_j) {
+void StructureOutput::sample(double t, const NodalState& st, double energy_j, double external_work_j) {
   for (const auto& p : probes_)
     out_.record(p.handle, t, {model_.displacement_at(st.displacement, p.beam, p.s).dot(p.normal)});
-  out_.record(energy_, t, {energy_j});
+  out_.record(energy_, t, {energy_j, external_work_j});
 }
 
 void StructureOutput::snapshot(double t, const NodalState& st) {

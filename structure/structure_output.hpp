@@ -8,6 +8,7 @@
 #include "common/structure_interface.hpp"
 #include "structure/frame_model.hpp"
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -19,8 +20,11 @@ public:
   /// time (later samples are dropped and written again).
   StructureOutput(const std::string& path, const Case& scene, const FrameModel& model,
                   double resume_at_s = -1.0);
-  /// Samples every probe and the energy at time t [s].
-  void sample(double t, const NodalState& state, double energy_j);
+  /// Samples every probe, the energy and the work done on the beams by their own loads (weight,
+  /// the tank's motion, prescribed pressures; coupled runs: not the fluid's, which coupling.h5
+  /// has) at time t [s]; NaN where it is not tracked.
+  void sample(double t, const NodalState& state, double energy_j,
+              double external_work_j = std::numeric_limits<double>::quiet_NaN());
   /// Writes a deformed-shape snapshot and flushes the file.
   void snapshot(double t, const NodalState& state);
   /// Outward-normal displacement [m] of each probe for `state`, in case order.

@@ -186,8 +186,8 @@ def fluid_free_decay(args):
 
 
 def fluid_roll(args):
-    """The rigid tank's ten roll periods at l0 = 0.005, 0.004 and 0.003 m (issue 3; about 40, 65 and
-    120 min here on FLUID_THREADS): each completes without a particle leaving the tank (the
+    """The rigid tank's ten roll periods at l0 = 0.005, 0.004 and 0.003 m (issue 3; about 45, 75 and
+    130 min here on FLUID_THREADS): each completes without a particle leaving the tank (the
     fluid's guard stops a run otherwise; post/stability.py's domain check on every snapshot),
     their P1 histories in one plot (rigid-tank-roll-P1.png), and per period P1's peak and impulse
     at each resolution, with one impact overlaid (rigid-tank-roll-P1-periods.png). Runs keep checkpoints: a stopped one continues, and a shorter

@@ -16,3 +16,8 @@ set_tests_properties(post.stability PROPERTIES LABELS post TIMEOUT 600 ENVIRONME
 # post/runs.py: which long runs are kept, continued, extended or started again (folders by hand).
 add_test(NAME post.runs COMMAND ${FSI_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_runs.py)
 set_tests_properties(post.runs PROPERTIES LABELS post TIMEOUT 60)
+
+# post/validate.py's verdict on the stability suite's reports: PASS, FAIL, XFAIL/XPASS of a known
+# failure, the summary row (reports made by hand).
+add_test(NAME post.validate COMMAND ${FSI_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_validate.py)
+set_tests_properties(post.validate PROPERTIES LABELS post TIMEOUT 60)

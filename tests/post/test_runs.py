@@ -16,16 +16,8 @@ import sys
 import tempfile
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent.parent / "post"))
+from harness import check, exit_code  # tests/post/harness.py; puts post/ on the path
 import runs  # noqa: E402
-
-failures = []
-
-
-def check(ok, what):
-    print(("ok    " if ok else "FAIL  ") + what)
-    if not ok:
-        failures.append(what)
 
 
 def main():
@@ -59,8 +51,7 @@ def main():
             runs.finished(out, case, longer)
             cmd, resumed = runs.command("bin", c, out, ov)
             check(not resumed and "--out" in cmd, f"{label}: fresh launch")
-    print(f"{len(failures)} failed")
-    return 1 if failures else 0
+    return exit_code()
 
 
 if __name__ == "__main__":

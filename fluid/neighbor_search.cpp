@@ -100,12 +100,13 @@ void NeighborList::build(const std::vector<Eigen::Vector2d>& x, const std::vecto
   for (int t = 0; t <= nt; ++t) chunk_begin[static_cast<std::size_t>(t)] = static_cast<int>((long)n * t / nt);
   std::vector<std::size_t> region(static_cast<std::size_t>(nt) + 1, 0), used(static_cast<std::size_t>(nt), 0);
 
+  const auto with_room = [](std::size_t need) { return need + need / 10 + 256; };
   const auto fill = [&](bool exact) {
     std::size_t room = 0;
     for (int t = 0; t < nt; ++t) {
       const std::size_t need = region_need_[static_cast<std::size_t>(t)];
-      room += need + need / 10 + 256;
-      region[static_cast<std::size_t>(t) + 1] = region[static_cast<std::size_t>(t)] + (exact ? need : need + need / 10 + 256);
+      room += with_room(need);
+      region[static_cast<std::size_t>(t) + 1] = region[static_cast<std::size_t>(t)] + (exact ? need : with_room(need));
     }
     if (indices_.capacity() < room) {  // the old lists are not needed: free them first
       std::vector<int>().swap(indices_);

@@ -356,13 +356,20 @@ def stability(args):
         write_stability_summary(os.path.join(args.out, "stability", "summary.md"), rows)
 
 
+def read_json(path, default):
+    """The JSON in PATH, or DEFAULT when it is missing or unreadable (a run that never wrote it)."""
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return default
+
+
 def judge_stability(label, report):
     """PASS when every check of post/stability.py's report passes but the scene's known failures
     (KNOWN_FAILURES), which are reported as XFAIL; a known failure that passes is an XPASS."""
-    try:
-        with open(report) as f:
-            checks = json.load(f)
-    except (OSError, ValueError):
+    checks = read_json(report, None)
+    if checks is None:
         return check(f"stability {label} checks", False, f"no report {report}")
     unexpected = []
     for c in checks:
@@ -381,16 +388,8 @@ def judge_stability(label, report):
 def stability_row(label, case, sets, out, report):
     """One line of the suite's summary: the scene, how its run ended and what it cost, and its
     checks (the failed ones by name and detail)."""
-    try:
-        with open(os.path.join(out, "summary.json")) as f:
-            summary = json.load(f)
-    except (OSError, ValueError):
-        summary = {}
-    try:
-        with open(report) as f:
-            checks = json.load(f)
-    except (OSError, ValueError):
-        checks = []
+    summary = read_json(os.path.join(out, "summary.json"), {})
+    checks = read_json(report, [])
     failed = [c for c in checks if not c["ok"]]
     scheme = summary.get("choices", {}).get("coupling.scheme", "")
     verdict = ("all {} pass".format(len(checks)) if checks and not failed else

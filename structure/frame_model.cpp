@@ -337,36 +337,30 @@ Eigen::VectorXd FrameModel::pressure_loads(const std::vector<LoadSpec>& loads, d
   return f;
 }
 
-Eigen::VectorXd FrameModel::self_weight(const Vec2& g) const {
+Eigen::VectorXd FrameModel::body_force_loads(const std::function<Vec2(const Vec2&)>& per_mass) const {
   Eigen::VectorXd f = Eigen::VectorXd::Zero(nodal_size());
   for (const auto& e : elements_) {
-    const Vec2 w = beams_[e.beam].mass_per_length() * g;
-    const Vec6 fe =
-        consistent_line_load_global(mesh_.nodes[e.nodes[0]], mesh_.nodes[e.nodes[1]], w, w);
+    const double m = beams_[e.beam].mass_per_length();
+    const Vec2 a = mesh_.nodes[e.nodes[0]], c = mesh_.nodes[e.nodes[1]];
+    const Vec6 fe = consistent_line_load_global(a, c, m * per_mass(a), m * per_mass(c));
     f.segment<3>(3 * e.nodes[0]) += fe.head<3>();
     f.segment<3>(3 * e.nodes[1]) += fe.tail<3>();
   }
   return f;
 }
 
+Eigen::VectorXd FrameModel::self_weight(const Vec2& g) const {
+  return body_force_loads([&](const Vec2&) { return g; });
+}
+
 Eigen::VectorXd FrameModel::motion_loads(const TankKinematics& motion, double t) const {
-  Eigen::VectorXd f = Eigen::VectorXd::Zero(nodal_size());
-  if (!motion.active()) return f;
+  if (!motion.active()) return Eigen::VectorXd::Zero(nodal_size());
   const double w = motion.rate(t), dw = motion.acceleration(t);
   const Vec2 p = motion.pivot();
-  // per unit mass: w^2 r - dw e_z x r, linear in x, so the end values give the exact consistent loads
-  const auto body = [&](const Vec2& x) {
+  return body_force_loads([&](const Vec2& x) {  // w^2 r - dw e_z x r
     const Vec2 r = x - p;
     return Vec2(w * w * r - dw * Vec2(-r.y(), r.x()));
-  };
-  for (const auto& e : elements_) {
-    const double m = beams_[e.beam].mass_per_length();
-    const Vec2 a = mesh_.nodes[e.nodes[0]], c = mesh_.nodes[e.nodes[1]];
-    const Vec6 fe = consistent_line_load_global(a, c, m * body(a), m * body(c));
-    f.segment<3>(3 * e.nodes[0]) += fe.head<3>();
-    f.segment<3>(3 * e.nodes[1]) += fe.tail<3>();
-  }
-  return f;
+  });
 }
 
 Eigen::VectorXd FrameModel::external_loads(const std::vector<LoadSpec>& loads, double t,

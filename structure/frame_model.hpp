@@ -19,6 +19,7 @@
 #include "structure/frame_element.hpp"
 
 #include <Eigen/Core>
+#include <functional>
 #include <Eigen/SparseCore>
 #include <array>
 #include <string>
@@ -106,6 +107,10 @@ public:
   std::array<int, 6> element_dofs(const Element& e) const;
 
 private:
+  /// Nodal consistent loads of the body force rho A b(x) [N/m], b a field per unit mass [m/s^2]
+  /// that is linear along each element (its end values give the exact consistent loads).
+  Eigen::VectorXd body_force_loads(const std::function<Vec2(const Vec2&)>& per_mass) const;
+
   void build_nodes(const std::vector<JointSpec>& joints);
   void assemble();
 

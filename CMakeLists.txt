@@ -35,6 +35,13 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
+# HDF5 linked statically: Debian's shared libhdf5 needs libcurl (for its S3 driver, which no
+# part of this code uses), and with it 25 more libraries whose pages each process touches at
+# start-up, ~5 MB of a fluid run's 30 MB peak at l0 = 0.005 m (docs/performance.md, "Memory").
+# The static library brings only the drivers that are called; --as-needed then drops libcurl
+# and libcrypto, which FindHDF5 still lists. libhdf5-dev ships the static libraries.
+set(HDF5_USE_STATIC_LIBRARIES ON)
+add_link_options(LINKER:--as-needed)
 find_package(HDF5 REQUIRED COMPONENTS CXX)
 find_package(OpenMP REQUIRED)
 find_package(cppzmq REQUIRED)

@@ -3,6 +3,7 @@
 #include "common/error.hpp"
 
 #include <H5Cpp.h>
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +14,19 @@
 namespace fsi {
 
 namespace {
+
+/// HDF5 keeps the blocks it frees in its own free lists, up to 1-16 MB per kind by default, for
+/// the life of the process: at l0 = 0.005 m ~1.3 MB of them (the snapshot writes' conversion and
+/// chunk buffers) were held at the fluid's peak, 9 % of its heap (valgrind massif, session 15).
+/// A results file writes a few large blocks per snapshot and small ones per probe sample, so a
+/// small cache loses nothing: 64 KB per list, 256 KB in all per kind (bytes; HDF5's H5FL).
+void limit_free_lists() {
+  static const bool once = [] {
+    H5set_free_list_limits(256 << 10, 64 << 10, 256 << 10, 64 << 10, 256 << 10, 64 << 10);
+    return true;
+  }();
+  (void)once;
+}
 
 /// Access to a snapshot dataset: a chunk per snapshot, written once and not read back while the
 /// run writes, so no chunk cache. HDF5's default (1 MB per dataset) keeps each dataset's last
@@ -160,6 +174,7 @@ struct ResultsFile::Impl {
 ResultsFile::ResultsFile(const std::string& path, const Case& scene, const std::string& role)
     : impl_(std::make_unique<Impl>()), path_(path) {
   H5::Exception::dontPrint();
+  limit_free_lists();
   try {
     impl_->file = std::make_unique<H5::H5File>(path, H5F_ACC_TRUNC);
     H5::Group root = impl_->file->openGroup("/");
@@ -178,6 +193,7 @@ ResultsFile::ResultsFile(const std::string& path, const Case& scene, const std::
                          double keep_until_s)
     : impl_(std::make_unique<Impl>()), path_(path) {
   H5::Exception::dontPrint();
+  limit_free_lists();
   impl_->resume = true;
   impl_->keep_until = keep_until_s + 0.5 * scene.time.dt_s;
   try {
@@ -321,24 +337,37 @@ void ResultsFile::define_snapshots(int points, const std::vector<Field>& fields,
   });
 }
 
-void ResultsFile::write_snapshot(double t, const std::vector<double>& positions,
-                                 const std::vector<const double*>& field_values) {
+void ResultsFile::write_snapshot(double t, const SnapshotFill& fill) {
   h5_guard(path_, "writing a snapshot", [&] {
     auto& s = *impl_;
     FSI_CHECK(s.snapshots, "internal: write_snapshot before define_snapshots");
-    FSI_CHECK(positions.size() == 2 * static_cast<std::size_t>(s.points) &&
-                  field_values.size() == s.fields.size(),
-              "internal: snapshot with wrong sizes");
-    std::vector<double> xyz(3 * static_cast<std::size_t>(s.points), 0.0);
-    for (int i = 0; i < s.points; ++i) {
-      xyz[3 * i] = positions[2 * i];
-      xyz[3 * i + 1] = positions[2 * i + 1];
-    }
+    const std::size_t n = static_cast<std::size_t>(s.points);
+    std::vector<double> scratch(3 * n);
     append_rows(s.snap_time, &t, 1, H5::PredType::NATIVE_DOUBLE);
-    append_rows(s.snap_pos, xyz.data(), 1, H5::PredType::NATIVE_DOUBLE);
-    for (std::size_t f = 0; f < s.fields.size(); ++f)
-      append_rows(s.snap_fields[f], field_values[f], 1, H5::PredType::NATIVE_DOUBLE);
+    for (int f = -1; f < static_cast<int>(s.fields.size()); ++f) {
+      const std::size_t values = n * (f < 0 ? 3 : static_cast<std::size_t>(s.fields[f].components));
+      std::fill(scratch.begin(), scratch.begin() + static_cast<std::ptrdiff_t>(values), 0.0);
+      fill(f, scratch.data());
+      append_rows(f < 0 ? s.snap_pos : s.snap_fields[f], scratch.data(), 1, H5::PredType::NATIVE_DOUBLE);
+    }
     s.times.push_back(t);
+  });
+}
+
+void ResultsFile::write_snapshot(double t, const std::vector<double>& positions,
+                                 const std::vector<const double*>& field_values) {
+  const auto& s = *impl_;
+  FSI_CHECK(positions.size() == 2 * static_cast<std::size_t>(s.points) && field_values.size() == s.fields.size(),
+            "internal: snapshot with wrong sizes");
+  write_snapshot(t, [&](int f, double* out) {
+    if (f < 0) {
+      for (int i = 0; i < s.points; ++i) {
+        out[3 * i] = positions[2 * i];
+        out[3 * i + 1] = positions[2 * i + 1];
+      }
+    } else {
+      std::copy_n(field_values[f], static_cast<std::size_t>(s.points) * s.fields[f].components, out);
+    }
   });
 }
 

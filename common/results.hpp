@@ -15,6 +15,7 @@
 #include "common/case.hpp"
 
 #include <array>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -53,7 +54,15 @@ public:
   /// is always present. Segments (node pairs) make a polyline topology, else a point cloud.
   void define_snapshots(int points, const std::vector<Field>& fields,
                         const std::vector<std::array<int, 2>>& segments = {});
-  /// Writes one snapshot at time t: positions (2 * points values) and each field's values
+  /// Fills one snapshot field into `out`, zeroed before the call: `field` -1 is the positions
+  /// (3 values per point, x y 0), `field` >= 0 the field of that index in define_snapshots
+  /// (points * components values, point by point).
+  using SnapshotFill = std::function<void(int field, double* out)>;
+  /// Writes one snapshot at time t, field by field through one scratch buffer of the largest
+  /// field: a snapshot costs 24 B per point of temporary memory, not a copy of every field
+  /// (88 B per particle in the fluid, which was its peak: docs/performance.md, "Memory").
+  void write_snapshot(double t, const SnapshotFill& fill);
+  /// The same from whole arrays: positions (2 * points values) and each field's values
   /// (points * components, in the order of define_snapshots).
   void write_snapshot(double t, const std::vector<double>& positions,
                       const std::vector<const double*>& field_values);

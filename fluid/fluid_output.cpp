@@ -40,18 +40,20 @@ std::pair<double, double> FluidOutput::energies() const {
 
 void FluidOutput::snapshot() {
   const auto& P = solver_.particles();
-  const std::size_t n = static_cast<std::size_t>(P.size());
-  std::vector<double> pos(2 * n), vel(3 * n, 0.0), kind(n), surface(n), id(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    pos[2 * i] = P.x[i].x();
-    pos[2 * i + 1] = P.x[i].y();
-    vel[3 * i] = P.v[i].x();
-    vel[3 * i + 1] = P.v[i].y();
-    kind[i] = static_cast<double>(P.kind[i]);
-    surface[i] = P.surface[i];
-    id[i] = P.id[i];
-  }
-  out_.write_snapshot(solver_.time(), pos, {vel.data(), P.p.data(), kind.data(), surface.data(), id.data()});
+  const int n = P.size();
+  // Field by field, in define_snapshots' order: velocity, pressure, kind, free_surface, id.
+  out_.write_snapshot(solver_.time(), [&](int field, double* out) {
+    for (int i = 0; i < n; ++i) {
+      switch (field) {
+        case -1: out[3 * i] = P.x[i].x(); out[3 * i + 1] = P.x[i].y(); break;
+        case 0: out[3 * i] = P.v[i].x(); out[3 * i + 1] = P.v[i].y(); break;
+        case 1: out[i] = P.p[i]; break;
+        case 2: out[i] = static_cast<double>(P.kind[i]); break;
+        case 3: out[i] = P.surface[i]; break;
+        default: out[i] = P.id[i]; break;
+      }
+    }
+  });
   const auto [kin, pot] = energies();
   std::vector<double> energy = {kin, pot, solver_.wall_work()};
   if (elastic_) energy.push_back(solver_.elastic_work());

@@ -44,16 +44,19 @@ void StructureOutput::sample(double t, const NodalState& st, double energy_j, do
 void StructureOutput::snapshot(double t, const NodalState& st) {
   const auto& mesh = model_.mesh();
   const auto n = mesh.nodes.size();
-  std::vector<double> pos(2 * n), disp(3 * n, 0.0), vel(3 * n, 0.0), rot(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    for (int c = 0; c < 2; ++c) {
-      pos[2 * i + c] = mesh.nodes[i][c] + st.displacement[3 * i + c];
-      disp[3 * i + c] = st.displacement[3 * i + c];
-      vel[3 * i + c] = st.velocity[3 * i + c];
+  // Field by field, in define_snapshots' order: displacement, velocity, rotation.
+  out_.write_snapshot(t, [&](int field, double* out) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (field == 2) {
+        out[i] = st.displacement[3 * i + 2];
+        continue;
+      }
+      for (int c = 0; c < 2; ++c)
+        out[3 * i + c] = field < 0   ? mesh.nodes[i][c] + st.displacement[3 * i + c]
+                         : field == 0 ? st.displacement[3 * i + c]
+                                      : st.velocity[3 * i + c];
     }
-    rot[i] = st.displacement[3 * i + 2];
-  }
-  out_.write_snapshot(t, pos, {disp.data(), vel.data(), rot.data()});
+  });
   out_.flush();
 }
 

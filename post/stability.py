@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Stability checks of a finished run (issue 6: hard cases stay numerically stable).
 
-    /usr/bin/python3 post/stability.py RESULTS_DIR [--json OUT.json]
+    /usr/bin/python3 post/stability.py RESULTS_DIR [--json OUT.json] [--plot OUT.png]
 
 Reads fluid.h5 (and structure.h5 / coupling.h5 of a coupled run) and checks at every output:
 
@@ -49,7 +49,8 @@ Reads fluid.h5 (and structure.h5 / coupling.h5 of a coupled run) and checks at e
                window, to 1e-9 of the largest force
 
 Prints one PASS/FAIL line per check with the worst value and where it happened; exit 1 if any
-fails. The bounds are stated here once, with their reasons; ./fsi validate stability runs it on
+fails. --plot draws every check's quantity over time against its bound (one panel each), so the
+margin is seen and not only the worst value. The bounds are stated here once, with their reasons; ./fsi validate stability runs it on
 every scene of the suite, tests/post/test_stability.py on a short one in CI.
 """
 import argparse
@@ -138,6 +139,12 @@ class Grid:
 class Report:
     def __init__(self):
         self.results = []
+        self.series = []  # (panel title, time [s], {label: values}, bound or None, "upper" | "lower")
+
+    def trace(self, title, t, curves, bound=None, side="upper"):
+        """Keeps a checked quantity's history for --plot (bound: a number or an array over t)."""
+        self.series.append((title, np.asarray(t, dtype=float), {k: np.asarray(v, dtype=float) for k, v in curves.items()},
+                            bound, side))
 
     def check(self, name, ok, detail):
         print(f"{'PASS' if ok else 'FAIL'} {name}: {detail}", flush=True)
@@ -174,6 +181,7 @@ def check_fluid(run, rep):
         motion = {k: float(attr(f, f"motion.{k}", 0.0)) for k in ("amplitude_deg", "omega", "ramp", "duration")}
         rigid = not os.path.exists(os.path.join(run, "coupling.h5"))
         ang = []  # per snapshot: (sum x cross v, sum x) of the fluid about the pivot
+        hist = {"t": [], "spacing": [], "n_lo": [], "n_hi": [], "t_n": []}  # for --plot
         for s in range(len(times)):
             t = round(float(times[s]), 6)
             x = snaps["positions"][s][:, :2]
@@ -214,6 +222,8 @@ def check_fluid(run, rep):
             r = np.where(ca >= 0, np.linalg.norm(xf[:, None, :] - x[np.maximum(ca, 0)], axis=2), np.inf)
             r = np.where(ca == fid[:, None], np.inf, r)
             dmin = float(r.min()) / l0
+            hist["t"].append(t)
+            hist["spacing"].append(dmin)
             if dmin < worst["spacing"]:
                 worst["spacing"], where["spacing"] = dmin, t
             n = weight(np.where(np.isfinite(r), r, 2 * re), re, kernel).sum(axis=1) / n0
@@ -225,6 +235,9 @@ def check_fluid(run, rep):
             interior = ~bounding[fl] & (near > 3 * l0) & ~flagged.any(axis=1)
             if s > 0 and interior.any():
                 lo_n, hi_n = float(n[interior].min()), float(n[interior].max())
+                hist["t_n"].append(t)
+                hist["n_lo"].append(lo_n)
+                hist["n_hi"].append(hi_n)
                 low = int((n[interior] < DENSITY_BOUNDS[0]).sum())
                 if low / interior.sum() > worst["density_low"][0]:
                     worst["density_low"] = (low / interior.sum(), low, int(interior.sum()), t)
@@ -243,6 +256,11 @@ def check_fluid(run, rep):
         rep.check("count", worst["count"] == 0, f"fluid particles {count0}, change {worst['count']}")
         rep.check("spacing", worst["spacing"] >= MIN_SPACING,
                   f"smallest distance {worst['spacing']:.3f} l0 (t = {where.get('spacing')} s), bound {MIN_SPACING} l0")
+        rep.trace("smallest particle distance [l0]", hist["t"], {"fluid to any": hist["spacing"]}, MIN_SPACING, "lower")
+        rep.trace("interior number density n / n0", hist["t_n"], {"largest": hist["n_hi"], "smallest": hist["n_lo"]},
+                  DENSITY_BOUNDS[1], "upper")
+        if hist["t_n"]:
+            rep.series[-1] = rep.series[-1][:3] + ((DENSITY_FLOOR, DENSITY_BOUNDS[1]), "band")
         lo_n, hi_n = worst["density"]
         frac, low, of, t_low = worst["density_low"]
         rep.check("density", DENSITY_FLOOR <= lo_n and frac <= DENSITY_OUTLIERS and hi_n <= DENSITY_BOUNDS[1],
@@ -266,6 +284,8 @@ def check_fluid(run, rep):
         avail = max(pot[0] - pot_flat, 0.0) + max(float(work.max()), 0.0)
         excess = (kin + pot - (kin[0] + pot[0])) - work
         i = int(np.argmax(excess))
+        rep.trace("fluid energy gain over the wall work [J/m]", et, {"kinetic + potential - initial - wall work": excess},
+                  ENERGY_MARGIN * avail)
         rep.check("fluid energy", excess[i] <= ENERGY_MARGIN * avail,
                   f"largest gain over the wall work {excess[i]:.4g} J/m at t = {et[i]:.3f} s, "
                   f"allowed {ENERGY_MARGIN} x {avail:.4g} J/m available")
@@ -304,6 +324,8 @@ def check_wall_work(rep, times, ang, et, work, motion, g=9.81):
     gap = np.abs(ww - W_s)
     i = int(np.argmax(gap))
     scale = WORK_RTOL * max(float(np.abs(ww).max()), 1e-12)
+    rep.trace("wall work [J/m] (the bound is the difference's)", times,
+              {"wall_work (pressures)": ww, "angular-momentum balance": W_s, "difference": gap}, scale)
     rep.check("wall work", gap[i] <= scale,
               f"wall_work and the angular-momentum balance at most {gap[i]:.4g} J/m apart (t = {times[i]:.3f} s: "
               f"{ww[i]:.4g} and {W_s[i]:.4g} J/m), allowed {WORK_RTOL} x {scale / WORK_RTOL:.4g} J/m")
@@ -323,7 +345,9 @@ def check_structure(run, rep, wall):
         es, w = c["structure_energy"][()], c["work"][()]
         t = c["time"][()]
     scale = max(float(np.abs(ff).max()), 1e-30)
-    gap = float(np.abs(ff - fs).max())
+    gaps = np.abs(ff - fs).max(axis=1)
+    gap = float(gaps.max())
+    rep.trace("interface force difference [N/m]", t, {"|fluid - structure|": gaps}, FORCE_RTOL * scale)
     rep.check("forces", gap <= FORCE_RTOL * scale,
               f"largest fluid/structure force difference {gap:.3g} N/m, {FORCE_RTOL:g} x {scale:.4g} N/m allowed")
     # The beams' energy changes by the fluid's work and, with structure.gravity or motion_loads, by
@@ -348,6 +372,7 @@ def check_structure(run, rep, wall):
         excess = es - w - w_ext
         i = int(np.argmax(excess))
         allowed = ENERGY_MARGIN * max(float(np.abs(w).max()), float(np.abs(w_ext).max()), float(es.max()), 1e-12)
+        rep.trace("structure energy over its work [J/m]", t, {"beams' energy - works": excess}, allowed)
         rep.check("structure energy", excess[i] <= allowed,
                   f"largest energy over the fluid's work{ext_label} {excess[i]:.4g} J/m at t = {t[i]:.4f} s, "
                   f"allowed {allowed:.4g} J/m")
@@ -367,15 +392,51 @@ def check_structure(run, rep, wall):
     made = wf + wc
     j = int(np.argmax(made))
     scale = INTERFACE_MARGIN * max(float(np.abs(wc).max()), float(np.abs(wf).max()), float(es.max()), 1e-12)
+    rep.trace("energy made at the interface [J/m]", tf, {"walls on fluid + fluid on beams": made}, scale)
     rep.check("interface energy", made[j] <= scale,
               f"largest energy made at the interface {made[j]:.4g} J/m at t = {tf[j]:.3f} s (walls on fluid "
               f"{wf[j]:.4g} + fluid on beams {wc[j]:.4g}), allowed {scale:.4g} J/m")
+
+
+def plot(rep, run, path):
+    """One panel per traced check: its quantity over time, the bound dashed (a band: two lines)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    panels = [s for s in rep.series if len(s[1])]
+    cols = 2
+    rows = max(1, (len(panels) + cols - 1) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(12, 2.8 * rows), squeeze=False)
+    status = {r["check"]: r["ok"] for r in rep.results}
+    for ax, (title, t, curves, bound, side) in zip(axes.ravel(), panels):
+        for label, y in curves.items():
+            ax.plot(t, y, lw=1, label=label)
+        for b in (bound if isinstance(bound, tuple) else (bound,)):
+            if b is not None:
+                ax.plot(t, np.broadcast_to(b, t.shape), "k--", lw=1, label="bound" if b is not None else None)
+        if "force" in title:
+            ax.set_yscale("symlog", linthresh=max(float(np.max(np.broadcast_to(bound, t.shape))) * 1e-3, 1e-300))
+        ax.set_title(title, fontsize=9)
+        ax.set_xlabel("t [s]", fontsize=8)
+        ax.tick_params(labelsize=7)
+        h, lab = ax.get_legend_handles_labels()
+        uniq = dict(zip(lab, h))
+        ax.legend(uniq.values(), uniq.keys(), fontsize=7, loc="best")
+    for ax in axes.ravel()[len(panels):]:
+        ax.axis("off")
+    failed = [c for c, ok in status.items() if not ok]
+    fig.suptitle(f"{os.path.basename(os.path.normpath(run))}: {len(status) - len(failed)} of {len(status)} checks pass"
+                 + (f" (failed: {', '.join(failed)})" if failed else ""), fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
 
 
 def main():
     ap = argparse.ArgumentParser(prog="post/stability.py")
     ap.add_argument("run")
     ap.add_argument("--json")
+    ap.add_argument("--plot", help="draw every check's history against its bound to this PNG")
     args = ap.parse_args()
     rep = Report()
     check_structure(args.run, rep, check_fluid(args.run, rep))
@@ -383,6 +444,8 @@ def main():
     if args.json:
         with open(args.json, "w") as f:
             json.dump(rep.results, f, indent=1)
+    if args.plot:
+        plot(rep, args.run, args.plot)
     return 1 if rep.failed else 0
 
 

@@ -349,8 +349,9 @@ def stability(args):
                     keep=True)
         check(f"stability {label} runs", rc == 0, f"exit {rc}")
         report = os.path.join(out, "stability.json")
-        subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "post", "stability.py"), out, "--json", report],
-                       cwd=ROOT)
+        os.makedirs(os.path.join(out, "plots"), exist_ok=True)
+        subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "post", "stability.py"), out, "--json", report,
+                        "--plot", os.path.join(out, "plots", "stability.png")], cwd=ROOT)
         judge_stability(label, report)
         rows.append(stability_row(label, case, sets, out, report))
         write_stability_summary(os.path.join(args.out, "stability", "summary.md"), rows)

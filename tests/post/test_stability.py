@@ -15,6 +15,7 @@
 - the paper's rigid tank rolled at l0 = 0.01 m for 0.6 s passes every check, the wall work's
   agreement with the fluid's angular-momentum balance among them; a copy whose wall_work is
   scaled by 1.2 fails that check.
+- --plot draws the checks' histories: for each of the three runs a PNG is written.
 - the density check can fail: copies of the short dam break's fluid.h5 with its fluid, in the
   snapshot at t = 0.05 s (the column still standing), squeezed by 0.92 about its centroid (n ~ 1/0.92^2 = 1.18 n0 > 1.15) or spread
   by 1.12 (n ~ 0.80 n0 for the whole bulk, where at most 0.1 % may be below 0.85) fail it; the
@@ -45,8 +46,8 @@ def run(case, out, sets):
     return subprocess.run(cmd, capture_output=True, text=True)
 
 
-def stability(out):
-    return subprocess.run(["/usr/bin/python3", str(ROOT / "post" / "stability.py"), str(out)],
+def stability(out, *extra):
+    return subprocess.run(["/usr/bin/python3", str(ROOT / "post" / "stability.py"), str(out), *extra],
                           capture_output=True, text=True)
 
 
@@ -97,9 +98,12 @@ def main():
         out = a.work / f"stability-{case}"
         r = run(case, out, sets)
         check(r.returncode == 0, f"{case} completes ({r.stderr.strip()[-200:]})", failures)
-        s = stability(out)
+        png = out / "stability.png"
+        s = stability(out, "--plot", str(png))
         print(s.stdout, end="")
         check(s.returncode == 0, f"{case} passes post/stability.py", failures)
+        check(png.is_file() and png.stat().st_size > 10_000, f"{case}: --plot wrote {png.name} "
+              f"({png.stat().st_size if png.exists() else 0} B; {s.stderr.strip()[-200:]})", failures)
 
     density_can_fail(a.work / "stability-dam-break", a.work, failures)
     wall_work_can_fail(a.work / "stability-rigid-tank-roll", a.work / "stability-roll-work-1.2", failures)

@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <unistd.h>
 
@@ -249,6 +250,7 @@ private:
     s.f64s(state_.acceleration);
     s.f64s(std::vector<double>(prev_loads_.data(), prev_loads_.data() + prev_loads_.size()));
     s.f64(wall_before_ + since(wall0_));  // the run's wall time so far, all launches together
+    s.f64(work_window_);
     checkpoint::save(o_.out_dir, "coupler", w, s);
     checkpoint::commit(o_.out_dir, w);  // only now is window w the one to resume from
   }
@@ -269,6 +271,8 @@ private:
       prev_loads_ = Eigen::Map<const Eigen::VectorXd>(prev.data(), static_cast<Eigen::Index>(prev.size()));
     }
     if (!r.at_end()) wall_before_ = r.f64("wall_time");  // absent before session 8
+    // absent before session 15: unknown from here on
+    work_window_ = r.at_end() ? std::numeric_limits<double>::quiet_NaN() : r.f64("work_window");
     r.finish();
     FSI_CHECK(same, "--resume: " << structure_name_ << " restored a state at window " << start_
                                  << " that differs from the coupler's checkpoint (files of "
@@ -287,7 +291,7 @@ private:
     series_ = out_->add_probe(
         "interface", {{"force_fluid_x", "N"}, {"force_fluid_y", "N"}, {"force_structure_x", "N"},
                       {"force_structure_y", "N"}, {"force_reported_x", "N/m"},
-                      {"force_reported_y", "N/m"}, {"work", "J"}, {"latency", "s"},
+                      {"force_reported_y", "N/m"}, {"work", "J"}, {"work_window", "J"}, {"latency", "s"},
                       {"fluid_compute", "s"}, {"structure_compute", "s"}, {"structure_energy", "J"},
                       {"iterations", "1"}, {"residual", "1"}});
   }
@@ -406,6 +410,10 @@ private:
       for (std::size_t i = 0; i < 3 * nn; ++i) {
         const auto k = static_cast<Eigen::Index>(i);
         work_ += 0.5 * (prev_loads_[k] + loads[k]) * (next.displacement[i] - state_.displacement[i]);
+        // The same with the window's own load, as the fluid applies it while it moves the wall
+        // linearly over the window: F_n+1 . du. work_ - work_window_ is what Newmark's half-window
+        // lag of the load makes at the interface (O(window), so it grows with coupling.k).
+        work_window_ += loads[k] * (next.displacement[i] - state_.displacement[i]);
       }
       prev_loads_ = loads;
       state_ = std::move(next);
@@ -415,7 +423,7 @@ private:
       const double t = time_at(window_ + 1);
       out_->record(series_, t,
                    {f_fluid.x(), f_fluid.y(), f_struct.x(), f_struct.y(), fr.force_x, fr.force_y,
-                    work_, latency, fluid_s, structure_s, state_.energy_j, double(iterations), residual});
+                    work_, work_window_, latency, fluid_s, structure_s, state_.energy_j, double(iterations), residual});
       if ((window_ + 1) % every_windows == 0) out_->flush();
       summary_.steps = (window_ + 1) * scene_.coupling.k;
       summary_.simulated_time_s = t;
@@ -509,6 +517,7 @@ private:
   std::uint64_t start_ = 0;       ///< first window of this run (> 0: resumed)
   long checkpoint_windows_ = 0;   ///< windows between checkpoints (0: none)
   double work_ = 0.0, exchange_ = 0.0, fluid_total_ = 0.0, structure_total_ = 0.0;
+  double work_window_ = 0.0;  ///< the interface work with each window's own load (see loop())
   Eigen::VectorXd prev_loads_;  ///< the previous window's nodal loads (work_)
   long iterations_total_ = 0, unconverged_ = 0;  ///< implicit scheme
   std::unique_ptr<FixedPointAcceleration> acceleration_;  ///< implicit scheme

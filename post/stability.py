@@ -44,7 +44,10 @@ Reads fluid.h5 (and structure.h5 / coupling.h5 of a coupled run) and checks at e
   interface    the work of the elastic walls on the fluid (fluid.h5 elastic_work: their motion
   energy       relative to the tank; before session 9 only scenes without motion, from wall_work)
                plus the fluid's work on the beams (energy made at the interface) at most
-               INTERFACE_MARGIN of the largest of the two and the beams' energy
+               INTERFACE_MARGIN of the largest of the two and the beams' energy; with coupling.h5
+               work_window (since session 15) it also reports the share of the structure's load
+               lag (work - work_window: Newmark answers to the trapezoid of two windows' loads,
+               the fluid applies each window's own; docs/stability.md, "k = 20: the load lag")
   forces       the fluid's interface force and the force the structure received balance every
                window, to 1e-9 of the largest force
 
@@ -343,6 +346,8 @@ def check_structure(run, rep, wall):
         ff = np.stack([c["force_fluid_x"][()], c["force_fluid_y"][()]], axis=1)
         fs = np.stack([c["force_structure_x"][()], c["force_structure_y"][()]], axis=1)
         es, w = c["structure_energy"][()], c["work"][()]
+        # since session 15: the work with each window's own load, as the fluid applies it
+        w_win = c["work_window"][()] if "work_window" in c else None
         t = c["time"][()]
     scale = max(float(np.abs(ff).max()), 1e-30)
     gaps = np.abs(ff - fs).max(axis=1)
@@ -392,10 +397,19 @@ def check_structure(run, rep, wall):
     made = wf + wc
     j = int(np.argmax(made))
     scale = INTERFACE_MARGIN * max(float(np.abs(wc).max()), float(np.abs(wf).max()), float(es.max()), 1e-12)
-    rep.trace("energy made at the interface [J/m]", tf, {"walls on fluid + fluid on beams": made}, scale)
+    curves = {"walls on fluid + fluid on beams": made}
+    lag = ""
+    if w_win is not None and np.isfinite(w_win).all():
+        # Of it, the structure's load lag: its energy answers to the trapezoid of the previous
+        # and this window's loads (coupling.h5 work), the fluid applies this window's load alone
+        # (work_window); the rest is the mapping, the iterations' residual and the two sides' sampling.
+        wl = np.interp(tf, t, w - w_win)
+        curves["of which the structure's load lag"] = wl
+        lag = f"; of it the structure's half-window load lag {wl[j]:.4g} J/m"
+    rep.trace("energy made at the interface [J/m]", tf, curves, scale)
     rep.check("interface energy", made[j] <= scale,
               f"largest energy made at the interface {made[j]:.4g} J/m at t = {tf[j]:.3f} s (walls on fluid "
-              f"{wf[j]:.4g} + fluid on beams {wc[j]:.4g}), allowed {scale:.4g} J/m")
+              f"{wf[j]:.4g} + fluid on beams {wc[j]:.4g}{lag}), allowed {scale:.4g} J/m")
 
 
 def plot(rep, run, path):

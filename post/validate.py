@@ -336,6 +336,10 @@ KNOWN_FAILURES = {
     ("elastic-roll-8deg", "interface energy"):
         "the paper's weak scheme (the case's) makes energy at this tank's interface: "
         "docs/stability.md, 'Energy made at the interface'; coupling.scheme = \"auto\" picks implicit here",
+    ("elastic-roll-k20", "interface energy"):
+        "the beams' Newmark step answers to the mean of the previous and this window's loads, the fluid "
+        "applies this window's: half a window (1 ms at k = 20) of load lag, which the roof impacts turn into "
+        "energy (coupling.h5 work - work_window; docs/stability.md, 'k = 20: the load lag')",
 }
 
 

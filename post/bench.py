@@ -17,7 +17,6 @@ import json
 import math
 import os
 import platform
-import resource
 import shutil
 import statistics
 import subprocess
@@ -50,17 +49,24 @@ def run(case, sets, workdir):
     cmd = [os.path.join(BIN, "fsi-coupler"), "launch", case, "--out", out]
     for s in sets:
         cmd += ["--set", s]
-    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
     t0 = time.perf_counter()
-    p = subprocess.run(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    wall = time.perf_counter() - t0
-    rss = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024  # max over children so far
+    with tempfile.TemporaryFile(mode="w+") as log:
+        p = subprocess.Popen(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT, text=True)
+        # This run's own peak (it and the processes it waited for): getrusage(RUSAGE_CHILDREN)
+        # is the largest of every child so far, so an earlier, larger run (the structure's dense
+        # modal analysis, 33 MB) showed as the fluid's peak at l0 = 0.005 and 0.004 m (session 15).
+        _, status, usage = os.wait4(p.pid, 0)
+        p.returncode = os.waitstatus_to_exitcode(status)
+        wall = time.perf_counter() - t0
+        log.seek(0)
+        output = log.read()
+    rss = usage.ru_maxrss * 1024
     if p.returncode != 0:
-        sys.exit(f"bench: {' '.join(cmd)} failed:\n{p.stdout[-2000:]}")
+        sys.exit(f"bench: {' '.join(cmd)} failed:\n{output[-2000:]}")
     with open(os.path.join(out, "summary.json")) as f:
         summary = json.load(f)
     shutil.rmtree(out, ignore_errors=True)
-    return summary, wall, rss if rss > before else None
+    return summary, wall, rss
 
 
 def median_of(runs, key):

@@ -142,12 +142,12 @@ class Grid:
 class Report:
     def __init__(self):
         self.results = []
-        self.series = []  # (panel title, time [s], {label: values}, bound or None, "upper" | "lower")
+        self.series = []  # (panel title, time [s], {label: values}, bounds, logarithmic)
 
-    def trace(self, title, t, curves, bound=None, side="upper"):
-        """Keeps a checked quantity's history for --plot (bound: a number or an array over t)."""
+    def trace(self, title, t, curves, bounds=(), log=False):
+        """Keeps a checked quantity's history for --plot; bounds: the numbers it is checked against."""
         self.series.append((title, np.asarray(t, dtype=float), {k: np.asarray(v, dtype=float) for k, v in curves.items()},
-                            bound, side))
+                            tuple(bounds), log))
 
     def check(self, name, ok, detail):
         print(f"{'PASS' if ok else 'FAIL'} {name}: {detail}", flush=True)
@@ -259,11 +259,9 @@ def check_fluid(run, rep):
         rep.check("count", worst["count"] == 0, f"fluid particles {count0}, change {worst['count']}")
         rep.check("spacing", worst["spacing"] >= MIN_SPACING,
                   f"smallest distance {worst['spacing']:.3f} l0 (t = {where.get('spacing')} s), bound {MIN_SPACING} l0")
-        rep.trace("smallest particle distance [l0]", hist["t"], {"fluid to any": hist["spacing"]}, MIN_SPACING, "lower")
+        rep.trace("smallest particle distance [l0]", hist["t"], {"fluid to any": hist["spacing"]}, [MIN_SPACING])
         rep.trace("interior number density n / n0", hist["t_n"], {"largest": hist["n_hi"], "smallest": hist["n_lo"]},
-                  DENSITY_BOUNDS[1], "upper")
-        if hist["t_n"]:
-            rep.series[-1] = rep.series[-1][:3] + ((DENSITY_FLOOR, DENSITY_BOUNDS[1]), "band")
+                  [DENSITY_FLOOR, DENSITY_BOUNDS[1]])
         lo_n, hi_n = worst["density"]
         frac, low, of, t_low = worst["density_low"]
         rep.check("density", DENSITY_FLOOR <= lo_n and frac <= DENSITY_OUTLIERS and hi_n <= DENSITY_BOUNDS[1],
@@ -288,7 +286,7 @@ def check_fluid(run, rep):
         excess = (kin + pot - (kin[0] + pot[0])) - work
         i = int(np.argmax(excess))
         rep.trace("fluid energy gain over the wall work [J/m]", et, {"kinetic + potential - initial - wall work": excess},
-                  ENERGY_MARGIN * avail)
+                  [ENERGY_MARGIN * avail])
         rep.check("fluid energy", excess[i] <= ENERGY_MARGIN * avail,
                   f"largest gain over the wall work {excess[i]:.4g} J/m at t = {et[i]:.3f} s, "
                   f"allowed {ENERGY_MARGIN} x {avail:.4g} J/m available")
@@ -328,7 +326,7 @@ def check_wall_work(rep, times, ang, et, work, motion, g=9.81):
     i = int(np.argmax(gap))
     scale = WORK_RTOL * max(float(np.abs(ww).max()), 1e-12)
     rep.trace("wall work [J/m] (the bound is the difference's)", times,
-              {"wall_work (pressures)": ww, "angular-momentum balance": W_s, "difference": gap}, scale)
+              {"wall_work (pressures)": ww, "angular-momentum balance": W_s, "difference": gap}, [scale])
     rep.check("wall work", gap[i] <= scale,
               f"wall_work and the angular-momentum balance at most {gap[i]:.4g} J/m apart (t = {times[i]:.3f} s: "
               f"{ww[i]:.4g} and {W_s[i]:.4g} J/m), allowed {WORK_RTOL} x {scale / WORK_RTOL:.4g} J/m")
@@ -352,7 +350,8 @@ def check_structure(run, rep, wall):
     scale = max(float(np.abs(ff).max()), 1e-30)
     gaps = np.abs(ff - fs).max(axis=1)
     gap = float(gaps.max())
-    rep.trace("interface force difference [N/m]", t, {"|fluid - structure|": gaps}, FORCE_RTOL * scale)
+    rep.trace("interface force difference [N/m]", t, {"|fluid - structure|": gaps}, [FORCE_RTOL * scale],
+              log=True)
     rep.check("forces", gap <= FORCE_RTOL * scale,
               f"largest fluid/structure force difference {gap:.3g} N/m, {FORCE_RTOL:g} x {scale:.4g} N/m allowed")
     # The beams' energy changes by the fluid's work and, with structure.gravity or motion_loads, by
@@ -377,7 +376,7 @@ def check_structure(run, rep, wall):
         excess = es - w - w_ext
         i = int(np.argmax(excess))
         allowed = ENERGY_MARGIN * max(float(np.abs(w).max()), float(np.abs(w_ext).max()), float(es.max()), 1e-12)
-        rep.trace("structure energy over its work [J/m]", t, {"beams' energy - works": excess}, allowed)
+        rep.trace("structure energy over its work [J/m]", t, {"beams' energy - works": excess}, [allowed])
         rep.check("structure energy", excess[i] <= allowed,
                   f"largest energy over the fluid's work{ext_label} {excess[i]:.4g} J/m at t = {t[i]:.4f} s, "
                   f"allowed {allowed:.4g} J/m")
@@ -406,14 +405,14 @@ def check_structure(run, rep, wall):
         wl = np.interp(tf, t, w - w_win)
         curves["of which the structure's load lag"] = wl
         lag = f"; of it the structure's half-window load lag {wl[j]:.4g} J/m"
-    rep.trace("energy made at the interface [J/m]", tf, curves, scale)
+    rep.trace("energy made at the interface [J/m]", tf, curves, [scale])
     rep.check("interface energy", made[j] <= scale,
               f"largest energy made at the interface {made[j]:.4g} J/m at t = {tf[j]:.3f} s (walls on fluid "
               f"{wf[j]:.4g} + fluid on beams {wc[j]:.4g}{lag}), allowed {scale:.4g} J/m")
 
 
 def plot(rep, run, path):
-    """One panel per traced check: its quantity over time, the bound dashed (a band: two lines)."""
+    """One panel per traced check: its quantity over time, its bounds dashed."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -422,14 +421,13 @@ def plot(rep, run, path):
     rows = max(1, (len(panels) + cols - 1) // cols)
     fig, axes = plt.subplots(rows, cols, figsize=(12, 2.8 * rows), squeeze=False)
     status = {r["check"]: r["ok"] for r in rep.results}
-    for ax, (title, t, curves, bound, side) in zip(axes.ravel(), panels):
+    for ax, (title, t, curves, bounds, log) in zip(axes.ravel(), panels):
         for label, y in curves.items():
             ax.plot(t, y, lw=1, label=label)
-        for b in (bound if isinstance(bound, tuple) else (bound,)):
-            if b is not None:
-                ax.plot(t, np.broadcast_to(b, t.shape), "k--", lw=1, label="bound" if b is not None else None)
-        if "force" in title:
-            ax.set_yscale("symlog", linthresh=max(float(np.max(np.broadcast_to(bound, t.shape))) * 1e-3, 1e-300))
+        for b in bounds:
+            ax.axhline(b, color="k", ls="--", lw=1, label="bound")
+        if log:  # from 0 (symmetric-log: the values may be exactly 0) up to the bound
+            ax.set_yscale("symlog", linthresh=max(max(bounds, default=0.0) * 1e-3, 1e-300))
         ax.set_title(title, fontsize=9)
         ax.set_xlabel("t [s]", fontsize=8)
         ax.tick_params(labelsize=7)

@@ -8,6 +8,11 @@
 //   fluid j (equal masses): dv_i = (1 + c)/2 v_n e_ij;   wall/dummy j (infinite mass): dv_i = (1 + c) v_n e_ij
 // and x_i += dt dv_i. c = 0 disables the model. Evaluated Jacobi-style (all dv from the same old
 // velocities) so the result does not depend on the thread count.
+// The wall's impulse on i, m dv_i, does the work m dv_i . v_j at the wall particle's velocity
+// (the fluid keeps part of it, restitution dissipates the rest): moving walls count it in their
+// work on the fluid (CollisionWallWork; MpsSolver::wall_work). A central impulse, it changes the
+// fluid's angular momentum about the pivot by what a rigid roll's torque work says (session 16:
+// -5.8 J/m of 211 in 2.4 s of the 8-deg roll at l0 = 0.008 m, the pressures' wall work 213).
 
 #include <vector>
 
@@ -21,15 +26,27 @@ struct CollisionParams {
   double distance_m = 0.0;   ///< alpha l0 [m]
 };
 
+/// The walls' work in the collisions of one call, per unit particle mass [m^2/s^2]: sum over
+/// fluid i and wall/dummy j of dv_ij . v_j (total) and dv_ij . R v_ext_j (the elastic walls' own
+/// motion relative to the tank, R the tank's rotation).
+struct CollisionWallWork {
+  Eigen::Matrix2d R = Eigen::Matrix2d::Identity();
+  double total = 0.0, elastic = 0.0;
+};
+
 /// Applies the model to fluid particles; `dv` is scratch. Returns the number of collisions.
+/// `work`, if given, receives the walls' work (its R as set by the caller).
 inline int apply_collisions(Particles& P, const NeighborList& nl, const CollisionParams& cp, double dt,
-                            std::vector<Vec2>& dv) {
+                            std::vector<Vec2>& dv, CollisionWallWork* work = nullptr) {
+  if (work) work->total = work->elastic = 0.0;
   if (cp.coefficient <= 0.0 || cp.distance_m <= 0.0) return 0;
   const int n = P.size();
   dv.assign(P.x.size(), Vec2::Zero());
   const double d2 = cp.distance_m * cp.distance_m;
   int hits = 0;
-#pragma omp parallel for schedule(static) reduction(+ : hits)
+  double total = 0.0, elastic = 0.0;
+  const Eigen::Matrix2d R = work ? work->R : Eigen::Matrix2d::Identity();
+#pragma omp parallel for schedule(static) reduction(+ : hits, total, elastic)
   for (int i = 0; i < n; ++i) {
     if (P.kind[i] != Kind::Fluid) continue;
     Vec2 acc = Vec2::Zero();
@@ -41,8 +58,16 @@ inline int apply_collisions(Particles& P, const NeighborList& nl, const Collisio
       const Vec2 e = r / std::sqrt(r2);
       const double vn = (P.v[j] - P.v[i]).dot(e);
       if (vn >= 0.0) continue;
-      const double f = P.kind[j] == Kind::Fluid ? 0.5 * (1.0 + cp.coefficient) : (1.0 + cp.coefficient);
-      acc += f * vn * e;
+      if (P.kind[j] == Kind::Fluid) {
+        acc += 0.5 * (1.0 + cp.coefficient) * vn * e;
+      } else {
+        const Vec2 d = (1.0 + cp.coefficient) * vn * e;
+        acc += d;
+        if (work) {
+          total += d.dot(P.v[j]);
+          elastic += d.dot(R * P.v_ext[j]);
+        }
+      }
       ++hits;
     }
     dv[i] = acc;
@@ -52,6 +77,10 @@ inline int apply_collisions(Particles& P, const NeighborList& nl, const Collisio
     if (P.kind[i] != Kind::Fluid) continue;
     P.v[i] += dv[i];
     P.x[i] += dt * dv[i];
+  }
+  if (work) {
+    work->total = total;
+    work->elastic = elastic;
   }
   return hits;
 }

@@ -125,7 +125,16 @@ void MpsSolver::explicit_part() {
     motion_.apply(P_, static_cast<double>(step_ + 1) * dt_);
     timers_.motion += seconds_since(t0);
   }
-  apply_collisions(P_, nl_, cp_, dt_, dv_);
+  if (moving_walls_) {  // the walls' impulses count in their work on the fluid (collision.hpp)
+    CollisionWallWork cw;
+    cw.R = Eigen::Rotation2Dd(motion_.angle(static_cast<double>(step_ + 1) * dt_)).toRotationMatrix();
+    apply_collisions(P_, nl_, cp_, dt_, dv_, &cw);
+    const double m = rho_ * l0_ * l0_;
+    wall_work_ += m * cw.total;
+    elastic_work_ += m * cw.elastic;
+  } else {
+    apply_collisions(P_, nl_, cp_, dt_, dv_);
+  }
 }
 
 void MpsSolver::assemble_ppe() {

@@ -135,13 +135,18 @@ public:
 
   /// Work done on the fluid by the moving walls since t = 0 [J/m]: the sum over wall particles
   /// of -p L (n . v) dt, n the outward normal (tank frame rotated by the roll angle), v the wall
-  /// velocity of the step. The energy budget of `./fsi validate stability`: the fluid's kinetic
-  /// plus potential energy may grow by at most this. Zero when no wall moves.
+  /// velocity of the step, plus the work of the collision model's wall impulses, m dv . v_wall
+  /// (collision.hpp; since session 16: they were 2.7 % of it in the 8-deg roll). The energy
+  /// budget of `./fsi validate stability`: the fluid's kinetic plus potential energy may grow by
+  /// at most this. Viscosity's wall forces are not counted (0.004 J/m of 211 in that roll).
+  /// Zero when no wall moves.
   double wall_work() const { return wall_work_; }
   /// The part of wall_work() done by the elastic walls' own motion relative to the tank (the
-  /// beams' deformation): the sum of -p L (n . v_ext) dt. A consistent interface gives the beams
-  /// the opposite of this (coupling.h5 `work`); the two not cancelling is energy the coupling
-  /// scheme makes (post/stability.py, "interface energy"). Zero without elastic walls.
+  /// beams' deformation): the sum of -p L (n . v_ext) dt and of the collisions' m dv . R v_ext. A
+  /// consistent interface gives the beams the opposite of the pressures' part (coupling.h5
+  /// `work`; the collisions' impulses are not passed to the structure); the two not cancelling
+  /// is energy the coupling scheme makes (post/stability.py, "interface energy"). Zero without
+  /// elastic walls.
   double elastic_work() const { return elastic_work_; }
 
   const PhaseTimers& timers() const { return timers_; }

@@ -146,6 +146,11 @@ struct StructureParams {
   std::string analysis = "transient";   ///< structure-only scenes: "transient" | "static" | "modes"
   std::string integrator = "newmark";   ///< beam-fem: "newmark" (average acceleration) | "hht"
   double hht_alpha = -0.1;              ///< beam-fem "hht": alpha in [-1/3, 0] (0: newmark)
+  /// How each window's load acts over the structure's step (fsi::WindowLoad): "linear" from the
+  /// previous window's (the beam solvers' default, as before session 16) or "constant" (the
+  /// modal solver's only choice: its exact integration holds the load over the step); "" the
+  /// solver's default (the case reader always names one).
+  std::string window_load;
   int modes = 20;                       ///< modal: number of modes kept; also modes written
   double rayleigh_alpha1 = 0.0;         ///< mass-proportional damping [1/s]
   double rayleigh_alpha2 = 0.0;         ///< stiffness-proportional damping [s]

@@ -591,6 +591,7 @@ Case build_case(const toml::table& root, Context& ctx, const std::string& direct
     p.analysis = s.choice("analysis", p.analysis, {"transient", "static", "modes"});
     p.integrator = s.choice("integrator", p.integrator, {"newmark", "hht"});
     p.hht_alpha = s.number("hht_alpha", p.hht_alpha, between(-1.0 / 3.0, 0.0), "[-]");
+    p.window_load = s.choice("window_load", p.solver == "modal" ? "constant" : "linear", {"linear", "constant"});
     p.modes = static_cast<int>(s.integer("modes", p.modes, 1, 10000));
     p.rayleigh_alpha1 = s.number("rayleigh_alpha1", p.rayleigh_alpha1, non_negative(), "[1/s]");
     p.rayleigh_alpha2 = s.number("rayleigh_alpha2", p.rayleigh_alpha2, non_negative(), "[s]");

@@ -34,15 +34,27 @@ struct NodalState {
   Eigen::VectorXd acceleration;
 };
 
+/// How a solver holds the load of set_loads() over the next advance() (structure.window_load):
+/// Linear: the load goes linearly from the previous window's to this one's across the step (the
+/// trapezoidal rule of average-acceleration Newmark), so the beams' energy changes by
+/// (F_n + F_n+1) / 2 . du, and a window-mean load acts half a window late. Constant: this load
+/// acts over the whole step, as the fluid applied it over the window (the paper's Eq. 1 mean, a
+/// midpoint rule), so the energy changes by F_n+1 . du. The coupler pairs its interface work to
+/// what the structure announces (protocol::StructureHello::window_load).
+enum class WindowLoad { Linear, Constant };
+inline const char* to_string(WindowLoad w) { return w == WindowLoad::Linear ? "linear" : "constant"; }
+
 class StructureSolver {
 public:
   virtual ~StructureSolver() = default;
   /// Registry name, e.g. "beam-fem".
   virtual std::string name() const = 0;
   virtual const StructureMesh& mesh() const = 0;
-  /// Sets the nodal loads (size 3 * nodes) that act at the end of the next advance() (constant
-  /// over a coupling window: the window-mean loads of the reference paper's Eq. (1)).
+  /// Sets the nodal loads (size 3 * nodes) of the next advance(): the window-mean loads of the
+  /// reference paper's Eq. (1), held over the step as window_load() says.
   virtual void set_loads(const Eigen::VectorXd& nodal_loads) = 0;
+  /// How set_loads()'s load acts over the next advance() (WindowLoad).
+  virtual WindowLoad window_load() const = 0;
   /// Advances the state by dt_s [s].
   virtual void advance(double dt_s) = 0;
   virtual const NodalState& state() const = 0;

@@ -206,7 +206,7 @@ private:
     std::cout << "[coupler] handshake: " << mapping_->particle_count()
               << " structural particles (fluid solver " << fluid_hello_->solver << ") on "
               << mapping_->node_count() << " nodes (structure solver " << structure_hello_->solver
-              << "); " << windows_ << " windows of k = " << scene_.coupling.k << std::endl;
+              << ", window load " << structure_hello_->window_load << "); " << windows_ << " windows of k = " << scene_.coupling.k << std::endl;
   }
 
   void expect_any_hello() {
@@ -401,15 +401,17 @@ private:
       const Vec2 f_fluid = mapping_->fluid_force(fr.mean_pressure, follower ? &state_.displacement : nullptr);
       Vec2 f_struct = Vec2::Zero();
       for (std::size_t i = 0; i < nn; ++i) f_struct += Vec2(loads[3 * i], loads[3 * i + 1]);
-      // Work of the interface loads on the structure's displacement increment, with the mean of
-      // the window's and the previous window's loads: Newmark's average-acceleration rule makes
-      // the beam's energy change exactly (F_n + F_n+1) / 2 . du minus damping, so this is the work
-      // the structure's energy answers to. F_n+1 . du alone is biased when the load chatters from
-      // window to window (measured: -2660 J/m over the paper's ten periods against 2.6 J/m of
-      // beam energy).
+      // Work of the interface loads on the structure's displacement increment, paired as the
+      // structure holds its load (StructureHello::window_load). "linear": the mean of the
+      // window's and the previous window's loads, as Newmark's average-acceleration rule makes
+      // the beam's energy change exactly (F_n + F_n+1) / 2 . du minus damping; F_n+1 . du alone is
+      // then biased when the load chatters from window to window (measured: -2660 J/m over the
+      // paper's ten periods against 2.6 J/m of beam energy). "constant": F_n+1 . du.
+      const bool held = structure_hello_->window_load == "constant";
       for (std::size_t i = 0; i < 3 * nn; ++i) {
         const auto k = static_cast<Eigen::Index>(i);
-        work_ += 0.5 * (prev_loads_[k] + loads[k]) * (next.displacement[i] - state_.displacement[i]);
+        const double f = held ? loads[k] : 0.5 * (prev_loads_[k] + loads[k]);
+        work_ += f * (next.displacement[i] - state_.displacement[i]);
         // The same with the window's own load, as the fluid applies it while it moves the wall
         // linearly over the window: F_n+1 . du. work_ - work_window_ is what Newmark's half-window
         // lag of the load makes at the interface (O(window), so it grows with coupling.k).

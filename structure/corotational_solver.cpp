@@ -63,6 +63,7 @@ CorotationalSolver::CorotationalSolver(FrameModel model, const StructureParams& 
   FSI_CHECK(params.integrator == "newmark", "structure.integrator: unknown integrator \""
                                                 << params.integrator
                                                 << "\" for beam-corotational; valid choices are: newmark");
+  window_load_ = parse_window_load(params, {WindowLoad::Linear, WindowLoad::Constant});
   const int n = model_.dof_count();
   u_ = v_ = a_ = f_ = f_prev_ = Eigen::VectorXd::Zero(n);
   update_nodal_state();
@@ -155,6 +156,7 @@ void CorotationalSolver::solve_static(const Eigen::VectorXd& nodal_loads) {
 void CorotationalSolver::advance(double dt) {
   FSI_CHECK(dt > 0.0 && std::isfinite(dt), "structure: time step must be > 0, got " << dt);
   if (model_.dof_count() == 0) return;
+  if (window_load_ == WindowLoad::Constant) f_prev_ = f_;  // the load held over the step
   // HHT-alpha: M a1 + (1 + al) (C v1 + f(u1)) - al (C v0 + f(u0)) = (1 + al) f1 - al f0, with the
   // Newmark relations of beta = (1 - al)^2 / 4, gamma = (1 - 2 al) / 2.
   const double al = kHhtAlpha, beta = 0.25 * (1.0 - al) * (1.0 - al), gamma = 0.5 - al;

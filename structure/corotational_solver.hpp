@@ -38,6 +38,8 @@ public:
   CorotationalSolver(FrameModel model, const StructureParams& params);
   std::string name() const override { return "beam-corotational"; }
   void set_loads(const Eigen::VectorXd& nodal_loads) override;
+  /// structure.window_load; "constant" sets the step's f_n to f_{n+1} in the HHT equation.
+  WindowLoad window_load() const override { return window_load_; }
   void advance(double dt_s) override;
   std::vector<double> save_state() const override;
   void restore_state(const std::vector<double>& saved) override;
@@ -57,6 +59,7 @@ private:
   void update_nodal_state();
   SparseMatrix c_;
   Eigen::VectorXd u_, v_, a_, f_, f_prev_;  // reduced; f_prev_ the load at the step start
+  WindowLoad window_load_ = WindowLoad::Linear;
   int iterations_ = 0;
 };
 

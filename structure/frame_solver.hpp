@@ -6,9 +6,15 @@
 #include "structure/frame_model.hpp"
 
 #include <Eigen/Core>
+#include <initializer_list>
+#include <string>
 #include <utility>
 
 namespace fsi::structure {
+
+/// structure.window_load as the solver's WindowLoad (empty: the first of `supported`, the
+/// solver's default); throws fsi::Error naming the key when the solver does not implement it.
+WindowLoad parse_window_load(const StructureParams& params, std::initializer_list<WindowLoad> supported);
 
 class FrameSolver : public StructureSolver {
 public:

@@ -17,6 +17,7 @@ ModalSolver::ModalSolver(FrameModel model, const StructureParams& params)
     : FrameSolver(std::move(model)) {
   FSI_CHECK(params.modes >= 1, "structure.modes must be >= 1 for the modal solver, got "
                                    << params.modes);
+  parse_window_load(params, {WindowLoad::Constant});
   modes_ = compute_modes(model_, params.modes);
   const int n = modes_.count();
   k_ = modes_.omega_rad_s.array().square();

@@ -28,6 +28,8 @@ public:
 
   std::string name() const override { return "modal"; }
   void set_loads(const Eigen::VectorXd& nodal_loads) override;
+  /// Constant: the exact integration holds each load over its step (header).
+  WindowLoad window_load() const override { return WindowLoad::Constant; }
   void advance(double dt_s) override;
   std::vector<double> save_state() const override;
   void restore_state(const std::vector<double>& saved) override;

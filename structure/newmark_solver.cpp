@@ -19,6 +19,7 @@ NewmarkSolver::NewmarkSolver(FrameModel model, const StructureParams& params)
             "structure.integrator: unknown integrator \"" << params.integrator
                                                         << "\" for beam-fem; valid choices are: newmark, hht");
   alpha_ = params.integrator == "hht" ? params.hht_alpha : 0.0;
+  window_load_ = parse_window_load(params, {WindowLoad::Linear, WindowLoad::Constant});
   const int n = model_.dof_count();
   u_ = v_ = a_ = f_ = f_old_ = Eigen::VectorXd::Zero(n);
   update_nodal_state();
@@ -51,6 +52,16 @@ void NewmarkSolver::solve_static(const Eigen::VectorXd& nodal_loads) {
 void NewmarkSolver::advance(double dt) {
   FSI_CHECK(dt > 0.0 && std::isfinite(dt), "structure: time step must be > 0, got " << dt);
   if (model_.dof_count() == 0) return;
+  if (window_load_ == WindowLoad::Constant) {  // the load jumps to f_{n+1} at t_n (header)
+    if (alpha_ == 0.0) {
+      if (mass_.rows() != model_.dof_count()) {
+        mass_.compute(model_.mass());
+        FSI_CHECK(mass_.info() == Eigen::Success, "structure: mass matrix factorization failed");
+      }
+      a_ = mass_.solve(f_ - c_ * v_ - model_.stiffness() * u_);
+    }
+    f_old_ = f_;
+  }
   if (alpha_ == 0.0) {  // average acceleration, as in the header
     const double a0 = 4.0 / (dt * dt), a1 = 2.0 / dt;
     if (dt != factored_dt_) {

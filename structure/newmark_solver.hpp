@@ -12,6 +12,11 @@
 //   a_{n+1} = 4/dt^2 (u_{n+1} - u_n) - 4/dt v_n - a_n,   v_{n+1} = v_n + dt/2 (a_n + a_{n+1}).
 // The effective matrix is factorized (SimplicialLDLT) once per distinct dt.
 // f_{n+1} is the load given by the last set_loads() (the window load of the coupling).
+// structure.window_load = "constant" (WindowLoad::Constant) holds that load over the whole step
+// instead: the step starts by re-equilibrating a_n = M^-1 (f_{n+1} - C v_n - K u_n), which is
+// the same method under a load that jumps to f_{n+1} at t_n, so the energy changes by exactly
+// f_{n+1} . (u_{n+1} - u_n) minus the damping's share (tests/structure/test_dynamics.cpp). With
+// hht it sets f_n = f_{n+1} in the step's equation.
 //
 // structure.integrator = "hht": the HHT-alpha method (Hilber, Hughes & Taylor 1977, Earthquake
 // Eng. Struct. Dyn. 5), alpha = structure.hht_alpha in [-1/3, 0], beta = (1 - alpha)^2 / 4,
@@ -34,6 +39,7 @@ public:
 
   std::string name() const override { return "beam-fem"; }
   void set_loads(const Eigen::VectorXd& nodal_loads) override;
+  WindowLoad window_load() const override { return window_load_; }
   void advance(double dt_s) override;
   std::vector<double> save_state() const override;
   void restore_state(const std::vector<double>& saved) override;
@@ -51,8 +57,10 @@ private:
   Eigen::VectorXd u_, v_, a_, f_;  // reduced
   Eigen::VectorXd f_old_;           // hht: the load of the last step, f_n (reduced)
   double alpha_ = 0.0;              // hht alpha (0: average acceleration)
+  WindowLoad window_load_ = WindowLoad::Linear;
   double factored_dt_ = 0.0;
   Eigen::SimplicialLDLT<SparseMatrix> effective_;
+  Eigen::SimplicialLDLT<SparseMatrix> mass_;  // window_load "constant": M, factored once
 };
 
 }  // namespace fsi::structure

@@ -34,6 +34,8 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
     hello.element_beam.assign(mesh.element_beam.begin(), mesh.element_beam.end());
     hello.beam_names = mesh.beam_names;
     for (const auto& b : scene.beams) hello.beam_widths.push_back(b.width_m);
+    const bool held = solver->window_load() == WindowLoad::Constant;
+    hello.window_load = to_string(solver->window_load());
     link.send(protocol::encode(hello));
 
     const double timeout = scene.coupling.participant_timeout_s();
@@ -52,9 +54,11 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
                                    Eigen::VectorXd::Zero(model.nodal_size()),
                                    model.external_loads(scene.loads, 0.0, scene.structure, g, motion));
     // The work of the beams' own loads (weight, the tank's motion, prescribed pressures) on their
-    // motion, for the energy budget of post/stability.py: per window the mean of the window's and
-    // the previous window's loads times the displacement increment (the pairing the coupler's
-    // fluid work uses, exact for average-acceleration Newmark).
+    // motion, for the energy budget of post/stability.py, paired as the solver holds its load
+    // (the pairing the coupler's fluid work uses, exact for average-acceleration Newmark): per
+    // window the mean of the window's and the previous window's loads times the displacement
+    // increment; with a load held over the window (WindowLoad::Constant) the loads are taken at
+    // the window's middle, where the fluid's window mean is centred, times the increment.
     double external_work = 0.0;
     Eigen::VectorXd f_ext_prev = model.external_loads(scene.loads, t_start, scene.structure, g, motion);
     auto reply = [&](std::uint64_t window, double compute_s) {
@@ -146,12 +150,14 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
       const long end_step = static_cast<long>(w + 1) * welcome.k;
       const double t = static_cast<double>(end_step) * welcome.dt_fluid_s;
       Eigen::VectorXd loads = Eigen::Map<const Eigen::VectorXd>(adv.loads.data(), adv.loads.size());
-      const Eigen::VectorXd f_ext = model.external_loads(scene.loads, t, scene.structure, g, motion);
+      const Eigen::VectorXd f_ext =
+          model.external_loads(scene.loads, held ? t - 0.5 * dt_s : t, scene.structure, g, motion);
       loads += f_ext;
       const Eigen::VectorXd u_before = solver->state().displacement;
       solver->set_loads(loads);
       solver->advance(dt_s);
-      external_work += 0.5 * (f_ext_prev + f_ext).dot(solver->state().displacement - u_before);
+      const Eigen::VectorXd du = solver->state().displacement - u_before;
+      external_work += held ? f_ext.dot(du) : 0.5 * (f_ext_prev + f_ext).dot(du);
       f_ext_prev = f_ext;
       FSI_CHECK(solver->state().displacement.allFinite(),
                 "structure diverged in window " << w << " (t = " << t << " s)");

@@ -41,6 +41,17 @@ std::vector<std::string> structure_solver_names() {
   return names;
 }
 
+WindowLoad parse_window_load(const StructureParams& params, std::initializer_list<WindowLoad> supported) {
+  if (params.window_load.empty()) return *supported.begin();
+  std::string valid;
+  for (const WindowLoad w : supported) {
+    if (params.window_load == to_string(w)) return w;
+    valid += (valid.empty() ? "" : ", ") + std::string(to_string(w));
+  }
+  FSI_FAIL("structure.window_load: \"" << params.window_load << "\" is not implemented by solver \""
+                                        << params.solver << "\"; valid choices for it are: " << valid);
+}
+
 std::unique_ptr<FrameSolver> make_structure_solver(const std::string& name,
                                                    const FrameModel& model,
                                                    const StructureParams& params) {

@@ -17,6 +17,18 @@ namespace {
 protocol::Frame frame_of(const std::string& bytes) {
   return protocol::decode_frame(bytes.data(), bytes.size(), "test");
 }
+
+/// A one-element roof announced by solver `solver`.
+protocol::StructureHello small_hello(const std::string& solver) {
+  protocol::StructureHello h;
+  h.solver = solver;
+  h.nodes = {0, 0, 1, 0};
+  h.elements = {0, 1};
+  h.element_beam = {0};
+  h.beam_names = {"roof"};
+  h.beam_widths = {1.0};
+  return h;
+}
 }  // namespace
 
 TEST(Protocol, RoundTripsEveryMessage) {
@@ -32,16 +44,12 @@ TEST(Protocol, RoundTripsEveryMessage) {
   EXPECT_EQ(back.acceleration, r.acceleration);
   EXPECT_EQ(back.compute_s, 0.25);
 
-  protocol::StructureHello h;
-  h.solver = "beam-fem";
-  h.nodes = {0, 0, 1, 0};
-  h.elements = {0, 1};
-  h.element_beam = {0};
-  h.beam_names = {"roof"};
-  h.beam_widths = {1.0};
+  protocol::StructureHello h = small_hello("beam-fem");
+  h.window_load = "constant";
   const auto hb = protocol::decode_structure_hello(frame_of(protocol::encode(h)));
   EXPECT_EQ(hb.beam_names, h.beam_names);
   EXPECT_EQ(hb.nodes, h.nodes);
+  EXPECT_EQ(hb.window_load, "constant");
   EXPECT_EQ(protocol::decode_reason(frame_of(protocol::encode_reason(MessageType::Stop, 3, "done"))),
             "done");
 }
@@ -94,6 +102,25 @@ TEST(Protocol, MalformedFramesAreRejectedNamingTheField) {
                   frame_of(protocol::encode_frame(MessageType::FluidResult, 1, short_payload)), 2);
             }),
             "message FluidResult: field mean_pressure truncated (needs 16 bytes, 8 left)");
+}
+
+// Session 16: StructureHello's window_load is optional (a participant written before it, e.g. an
+// external solver, is taken as "linear", the beam solvers' old behaviour); a value neither
+// linear nor constant is refused, naming the field.
+TEST(Protocol, StructureHelloWindowLoadIsOptionalAndChecked) {
+  protocol::StructureHello h = small_hello("external");
+  h.window_load = "linear";
+  const std::string full = frame_of(protocol::encode(h)).payload;
+  protocol::Writer w;
+  w.str("linear");
+  const std::string old = full.substr(0, full.size() - w.bytes().size());  // without the field
+  EXPECT_EQ(protocol::decode_structure_hello(
+                frame_of(protocol::encode_frame(MessageType::StructureHello, 0, old)))
+                .window_load,
+            "linear");
+  h.window_load = "midpoint";
+  EXPECT_EQ(error_of([&] { protocol::decode_structure_hello(frame_of(protocol::encode(h))); }),
+            "message StructureHello: field window_load is \"midpoint\"; valid values are: linear, constant");
 }
 
 // Protocol version 2: the Welcome's start_window (resume) must lie inside the run.

@@ -321,6 +321,7 @@ class StructureHello:
     element_beam: np.ndarray  # beam index of each element
     beam_names: list
     beam_widths: np.ndarray   # [m]
+    window_load: str = "linear"  # how the solver holds a window's load: "linear" | "constant"
 
     def node_count(self) -> int:
         return len(self.nodes) // 2
@@ -335,6 +336,7 @@ class StructureHello:
         for b in self.beam_names:
             w.str(b)
         w.f64s(self.beam_widths, "beam_widths")
+        w.str(self.window_load)
         return encode_frame(MessageType.StructureHello, 0, w.bytes())
 
 
@@ -356,7 +358,11 @@ def decode_structure_hello(f: Frame) -> StructureHello:
                             "[1, 10000]")
     names = [r.str("beam_names") for _ in range(nb)]
     widths = r.f64s("beam_widths", nb)
+    window_load = r.str("window_load") if r._pos < len(r._p) else "linear"  # optional, since session 16
     r.finish()
+    if window_load not in ("linear", "constant"):
+        raise ProtocolError(f'message StructureHello: field window_load is "{window_load}"; '
+                            "valid values are: linear, constant")
     nn = nodes.size // 2
     bad = np.flatnonzero((elements < 0) | (elements >= nn))
     if bad.size:
@@ -369,7 +375,7 @@ def decode_structure_hello(f: Frame) -> StructureHello:
     bad = np.flatnonzero(widths <= 0)
     if bad.size:
         raise ProtocolError(f"message StructureHello: field beam_widths[{bad[0]}] must be > 0")
-    return StructureHello(solver, nodes, elements, element_beam, names, widths)
+    return StructureHello(solver, nodes, elements, element_beam, names, widths, window_load)
 
 
 @dataclasses.dataclass

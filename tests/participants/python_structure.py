@@ -205,6 +205,9 @@ def refuse_unsupported(doc):
     if fsip.table(doc, "structure").get("gravity", False):
         raise fsip.FsipError(f"{SOLVER}: structure.gravity = true is not supported; set it to "
                              "false or use fsi-structure")
+    if fsip.table(doc, "structure").get("window_load", "linear") != "linear":
+        raise fsip.FsipError(f'{SOLVER}: structure.window_load = "constant" is not supported (its Newmark '
+                             'ramps each load from the last); remove the key or use fsi-structure')
 
 
 def run(args, state):

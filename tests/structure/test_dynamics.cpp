@@ -309,3 +309,74 @@ TEST(Dynamics, HhtDampsOnlyTheUnresolvedModes) {
       EXPECT_LT(s->energy() / e0, bound);
   }
 }
+
+// The work the beams' energy answers to, per structure.window_load (common/structure_interface.hpp,
+// WindowLoad). Undamped wall under a chattering load (a 60 Hz pressure whose sign flips at random
+// windows, the kind of load a coupled fluid hands over), 2000 steps of dt = 1e-4 s:
+// - "linear": average-acceleration Newmark changes the energy by (f_n + f_n+1)/2 . du exactly;
+// - "constant": by f_n+1 . du (beam-fem re-equilibrates a_n with the new load; the modal
+//   solver's exact integration holds the load over the step).
+// Both are identities of the schemes (to round-off: 1e-9 of the largest energy); the other pairing
+// misses by the load lag, which the test also requires to be visible (> 1e-3), so that it tells
+// the two apart.
+TEST(Dynamics, EnergyChangeIsTheWorkOfTheLoadAsTheSolverHoldsIt) {
+  const FrameModel m = single_beam(kWallLength, kWallElements, Support::Pinned, Support::Clamped);
+  const LoadSpec load{"beam", "uniform", "start", 2000.0, "harmonic", 0, 60.0};
+  std::uint32_t seed = 12345;
+  std::vector<double> sign;
+  for (int n = 0; n < 2000; ++n) {
+    seed = seed * 1664525u + 1013904223u;
+    sign.push_back((seed >> 16) % 4 == 0 ? -1.0 : 1.0);
+  }
+  for (const auto& [name, hold] : {std::pair{"beam-fem", "linear"}, std::pair{"beam-fem", "constant"},
+                                   std::pair{"modal", "constant"}}) {
+    StructureParams params;
+    params.solver = name;
+    params.window_load = hold;
+    params.modes = m.dof_count();
+    auto s = make_structure_solver(name, m, params);
+    EXPECT_EQ(std::string(to_string(s->window_load())), hold);
+    const double dt = 1e-4, e0 = s->energy();
+    Eigen::VectorXd f_prev = Eigen::VectorXd::Zero(m.nodal_size());
+    double w_linear = 0, w_constant = 0, emax = 0;
+    for (int n = 1; n <= 2000; ++n) {
+      const Eigen::VectorXd f = sign[n - 1] * m.pressure_loads({load}, n * dt);
+      const Eigen::VectorXd u0 = s->state().displacement;
+      s->set_loads(f);
+      s->advance(dt);
+      const Eigen::VectorXd du = s->state().displacement - u0;
+      w_linear += 0.5 * (f_prev + f).dot(du);
+      w_constant += f.dot(du);
+      f_prev = f;
+      emax = std::max(emax, s->energy());
+    }
+    const double de = s->energy() - e0;
+    const double own = std::string(hold) == "linear" ? w_linear : w_constant;
+    const double other = std::string(hold) == "linear" ? w_constant : w_linear;
+    std::printf("[ measured ] %s, window_load %s: energy change %.9e J, work as held %.9e J (miss %.2e of "
+                "the largest energy), the other pairing %.9e J (miss %.2e)\n",
+                name, hold, de, own, std::abs(de - own) / emax, other, std::abs(de - other) / emax);
+    EXPECT_GT(emax, 0.0);
+    EXPECT_LT(std::abs(de - own), 1e-9 * emax) << name << " " << hold;
+    EXPECT_GT(std::abs(de - other), 1e-3 * emax) << name << " " << hold;
+  }
+}
+
+// A window load the solver does not implement is refused, naming the key (the modal solver
+// holds its load; "linear" would need a ramped exact integration, not written).
+TEST(Dynamics, UnsupportedWindowLoadIsRefused) {
+  const FrameModel m = roof();
+  StructureParams params;
+  params.solver = "modal";
+  params.window_load = "linear";
+  try {
+    make_structure_solver("modal", m, params);
+    FAIL() << "modal accepted window_load = linear";
+  } catch (const fsi::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("structure.window_load"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("constant"), std::string::npos) << e.what();
+  }
+  params.solver = "beam-fem";
+  params.window_load = "midpoint";
+  EXPECT_THROW(make_structure_solver("beam-fem", m, params), fsi::Error);
+}

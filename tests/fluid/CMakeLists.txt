@@ -7,6 +7,7 @@ add_executable(fsi_fluid_tests
   test_particle_generation.cpp
   test_free_surface.cpp
   test_motion.cpp
+  test_collision.cpp
   test_pressure_poisson.cpp
   test_solver.cpp
 )

@@ -206,7 +206,9 @@ private:
     std::cout << "[coupler] handshake: " << mapping_->particle_count()
               << " structural particles (fluid solver " << fluid_hello_->solver << ") on "
               << mapping_->node_count() << " nodes (structure solver " << structure_hello_->solver
-              << ", window load " << structure_hello_->window_load << "); " << windows_ << " windows of k = " << scene_.coupling.k << std::endl;
+              << ", window load " << structure_hello_->window_load << "); " << windows_
+              << " windows of k = " << scene_.coupling.k << std::endl;
+    summary_.choices["structure.window_load"] = structure_hello_->window_load;  // as announced
   }
 
   void expect_any_hello() {

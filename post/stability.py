@@ -31,13 +31,14 @@ Reads fluid.h5 (and structure.h5 / coupling.h5 of a coupled run) and checks at e
                available (initial potential energy above the fluid spread flat over the tank floor,
                plus the largest wall work)
   wall work    rigid rolls (motion.kind = roll, no elastic wall): the fluid's wall_work, summed from
-               the wall particles' pressures, equals the work of the walls' torque on the fluid
+               the wall particles' pressures and (since session 16) the collision model's wall
+               impulses, equals the work of the walls' torque on the fluid
                from its angular-momentum balance about the pivot, W = int (dL/dt - T_g) omega dt
                (L = sum m x cross v, T_g the torque of gravity, omega the prescribed roll rate;
                by parts [L omega] - int L domega/dt dt - int T_g omega dt, from the snapshots), to
                WORK_RTOL of the largest |wall_work|: an independent check of the energy budget's
                input (session 8: 1.3 % apart at 2 s in the paper's rigid tank, l0 = 0.005 and
-               0.004 m)
+               0.004 m; session 16, 8 deg, 10 periods: 1.6 %, 6.0 % without the collisions)
   structure    the beams' energy at most the work the fluid did on them (coupling.h5), plus
                ENERGY_MARGIN of its largest value (Rayleigh damping only removes energy); not
                checked with structure.gravity on
@@ -326,7 +327,7 @@ def check_wall_work(rep, times, ang, et, work, motion, g=9.81):
     i = int(np.argmax(gap))
     scale = WORK_RTOL * max(float(np.abs(ww).max()), 1e-12)
     rep.trace("wall work [J/m] (the bound is the difference's)", times,
-              {"wall_work (pressures)": ww, "angular-momentum balance": W_s, "difference": gap}, [scale])
+              {"wall_work (pressures, collisions)": ww, "angular-momentum balance": W_s, "difference": gap}, [scale])
     rep.check("wall work", gap[i] <= scale,
               f"wall_work and the angular-momentum balance at most {gap[i]:.4g} J/m apart (t = {times[i]:.3f} s: "
               f"{ww[i]:.4g} and {W_s[i]:.4g} J/m), allowed {WORK_RTOL} x {scale / WORK_RTOL:.4g} J/m")

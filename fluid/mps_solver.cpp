@@ -127,7 +127,7 @@ void MpsSolver::explicit_part() {
   }
   if (moving_walls_) {  // the walls' impulses count in their work on the fluid (collision.hpp)
     CollisionWallWork cw;
-    cw.R = Eigen::Rotation2Dd(motion_.angle(static_cast<double>(step_ + 1) * dt_)).toRotationMatrix();
+    cw.R = step_end_rotation();
     apply_collisions(P_, nl_, cp_, dt_, dv_, &cw);
     const double m = rho_ * l0_ * l0_;
     wall_work_ += m * cw.total;
@@ -164,8 +164,7 @@ void MpsSolver::assemble_ppe() {
     // Dummy normals in the inertial frame.
     urow_.assign(P_.x.size(), Vec2::Zero());
     nlab_.assign(P_.x.size(), Vec2::Zero());
-    const double th = motion_.angle(static_cast<double>(step_ + 1) * dt_);
-    const Eigen::Matrix2d R = Eigen::Rotation2Dd(th).toRotationMatrix();
+    const Eigen::Matrix2d R = step_end_rotation();
     const double re2 = w_n_.radius() * w_n_.radius();
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; ++i) {
@@ -254,9 +253,12 @@ void MpsSolver::correct() {
     }
 }
 
+Eigen::Matrix2d MpsSolver::step_end_rotation() const {
+  return Eigen::Rotation2Dd(motion_.angle(static_cast<double>(step_ + 1) * dt_)).toRotationMatrix();
+}
+
 void MpsSolver::accumulate_wall_work() {
-  const double th = motion_.angle(static_cast<double>(step_ + 1) * dt_);
-  const Eigen::Matrix2d R = Eigen::Rotation2Dd(th).toRotationMatrix();
+  const Eigen::Matrix2d R = step_end_rotation();
   double power = 0.0, elastic = 0.0;
   const int n = P_.size();
   for (int i = 0; i < n; ++i)

@@ -177,6 +177,8 @@ public:
 
 private:
   void accumulate_wall_work();
+  /// The tank's rotation R(theta) at the end of the step being computed (t_{n+1}).
+  Eigen::Matrix2d step_end_rotation() const;
   void search();
   void explicit_part();
   void assemble_ppe();

@@ -21,6 +21,10 @@ NewmarkSolver::NewmarkSolver(FrameModel model, const StructureParams& params)
   alpha_ = params.integrator == "hht" ? params.hht_alpha : 0.0;
   window_load_ = parse_window_load(params, {WindowLoad::Linear, WindowLoad::Constant});
   const int n = model_.dof_count();
+  if (window_load_ == WindowLoad::Constant && alpha_ == 0.0 && n > 0) {  // advance() re-equilibrates
+    mass_.compute(model_.mass());
+    FSI_CHECK(mass_.info() == Eigen::Success, "structure: mass matrix factorization failed");
+  }
   u_ = v_ = a_ = f_ = f_old_ = Eigen::VectorXd::Zero(n);
   update_nodal_state();
 }
@@ -53,13 +57,7 @@ void NewmarkSolver::advance(double dt) {
   FSI_CHECK(dt > 0.0 && std::isfinite(dt), "structure: time step must be > 0, got " << dt);
   if (model_.dof_count() == 0) return;
   if (window_load_ == WindowLoad::Constant) {  // the load jumps to f_{n+1} at t_n (header)
-    if (alpha_ == 0.0) {
-      if (mass_.rows() != model_.dof_count()) {
-        mass_.compute(model_.mass());
-        FSI_CHECK(mass_.info() == Eigen::Success, "structure: mass matrix factorization failed");
-      }
-      a_ = mass_.solve(f_ - c_ * v_ - model_.stiffness() * u_);
-    }
+    if (alpha_ == 0.0) a_ = mass_.solve(f_ - c_ * v_ - model_.stiffness() * u_);
     f_old_ = f_;
   }
   if (alpha_ == 0.0) {  // average acceleration, as in the header

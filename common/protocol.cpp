@@ -257,7 +257,7 @@ std::string encode(const StructureHello& m) {
   w.u32(static_cast<std::uint32_t>(m.beam_names.size()));
   for (const auto& b : m.beam_names) w.str(b);
   w.f64s(m.beam_widths);
-  w.str(m.window_load);
+  w.str(to_string(m.window_load));
   return encode_frame(MessageType::StructureHello, 0, w.bytes());
 }
 
@@ -279,11 +279,14 @@ StructureHello decode_structure_hello(const Frame& f) {
                                                                                 << " out of range [1, 10000]");
   for (std::uint32_t i = 0; i < nb; ++i) m.beam_names.push_back(r.str("beam_names"));
   m.beam_widths = r.f64s("beam_widths", nb);
-  if (!r.at_end()) m.window_load = r.str("window_load");
+  if (!r.at_end()) {
+    const std::string s = r.str("window_load");
+    const auto w = window_load_from_string(s);
+    FSI_CHECK(w, "message StructureHello: field window_load is \"" << s
+                                                                  << "\"; valid values are: linear, constant");
+    m.window_load = *w;
+  }
   r.finish();
-  FSI_CHECK(m.window_load == "linear" || m.window_load == "constant",
-            "message StructureHello: field window_load is \"" << m.window_load
-                                                             << "\"; valid values are: linear, constant");
   const auto nn = static_cast<std::int32_t>(m.node_count());
   for (std::size_t i = 0; i < m.elements.size(); ++i)
     FSI_CHECK(m.elements[i] >= 0 && m.elements[i] < nn,

@@ -17,6 +17,7 @@
 // finiteness of every double) and throws fsi::Error naming the message and field.
 
 #include "common/case.hpp"
+#include "common/window_load.hpp"
 
 #include <array>
 #include <cstdint>
@@ -136,10 +137,10 @@ struct StructureHello {
   std::vector<std::int32_t> element_beam;
   std::vector<std::string> beam_names;
   std::vector<double> beam_widths;    ///< out-of-plane width per beam [m]
-  /// How the solver holds each window's load over its step (fsi::WindowLoad): "linear" or
-  /// "constant"; the coupler pairs its interface work to it. A participant that sends no such
-  /// field (written before session 16) is taken as "linear".
-  std::string window_load = "linear";
+  /// How the solver holds each window's load over its step; the coupler pairs its interface work
+  /// to it. On the wire a string, "linear" or "constant"; a participant that sends no such field
+  /// (written before session 16) is taken as "linear".
+  WindowLoad window_load = WindowLoad::Linear;
   std::size_t node_count() const { return nodes.size() / 2; }
 };
 std::string encode(const StructureHello& m);

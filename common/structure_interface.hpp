@@ -9,6 +9,8 @@
 // (body) frame. Nodes joined by a hinge are distinct nodes at the same position that share
 // translations; a rigid joint shares a single node.
 
+#include "common/window_load.hpp"
+
 #include <Eigen/Core>
 #include <array>
 #include <memory>
@@ -33,16 +35,6 @@ struct NodalState {
   Eigen::VectorXd velocity;
   Eigen::VectorXd acceleration;
 };
-
-/// How a solver holds the load of set_loads() over the next advance() (structure.window_load):
-/// Linear: the load goes linearly from the previous window's to this one's across the step (the
-/// trapezoidal rule of average-acceleration Newmark), so the beams' energy changes by
-/// (F_n + F_n+1) / 2 . du, and a window-mean load acts half a window late. Constant: this load
-/// acts over the whole step, as the fluid applied it over the window (the paper's Eq. 1 mean, a
-/// midpoint rule), so the energy changes by F_n+1 . du. The coupler pairs its interface work to
-/// what the structure announces (protocol::StructureHello::window_load).
-enum class WindowLoad { Linear, Constant };
-inline const char* to_string(WindowLoad w) { return w == WindowLoad::Linear ? "linear" : "constant"; }
 
 class StructureSolver {
 public:

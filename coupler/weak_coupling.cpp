@@ -206,9 +206,9 @@ private:
     std::cout << "[coupler] handshake: " << mapping_->particle_count()
               << " structural particles (fluid solver " << fluid_hello_->solver << ") on "
               << mapping_->node_count() << " nodes (structure solver " << structure_hello_->solver
-              << ", window load " << structure_hello_->window_load << "); " << windows_
+              << ", window load " << to_string(structure_hello_->window_load) << "); " << windows_
               << " windows of k = " << scene_.coupling.k << std::endl;
-    summary_.choices["structure.window_load"] = structure_hello_->window_load;  // as announced
+    summary_.choices["structure.window_load"] = to_string(structure_hello_->window_load);  // as announced
   }
 
   void expect_any_hello() {
@@ -409,7 +409,7 @@ private:
       // the beam's energy change exactly (F_n + F_n+1) / 2 . du minus damping; F_n+1 . du alone is
       // then biased when the load chatters from window to window (measured: -2660 J/m over the
       // paper's ten periods against 2.6 J/m of beam energy). "constant": F_n+1 . du.
-      const bool held = structure_hello_->window_load == "constant";
+      const bool held = structure_hello_->window_load == WindowLoad::Constant;
       for (std::size_t i = 0; i < 3 * nn; ++i) {
         const auto k = static_cast<Eigen::Index>(i);
         const double f = held ? loads[k] : 0.5 * (prev_loads_[k] + loads[k]);

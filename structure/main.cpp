@@ -158,9 +158,7 @@ int run_scene(const std::string& case_path, const std::string& out_dir,
         sample(0.0);
         output.snapshot(0.0, solver->state());
         auto last_report = Clock::now();
-        // A load held over the step (fsi::WindowLoad::Constant) is sampled at the step's middle,
-        // one that goes linearly to its end value at the end (the coupled runs' pairing too).
-        const double lag = solver->window_load() == fsi::WindowLoad::Constant ? 0.5 * dt : 0.0;
+        const double lag = fsi::load_sample_lag(solver->window_load(), dt);  // as the coupled runs
         for (long n = 1; n <= steps; ++n) {
           const double time = static_cast<double>(n) * dt;
           t = Clock::now();

@@ -34,8 +34,7 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
     hello.element_beam.assign(mesh.element_beam.begin(), mesh.element_beam.end());
     hello.beam_names = mesh.beam_names;
     for (const auto& b : scene.beams) hello.beam_widths.push_back(b.width_m);
-    const bool held = solver->window_load() == WindowLoad::Constant;
-    hello.window_load = to_string(solver->window_load());
+    hello.window_load = solver->window_load();
     link.send(protocol::encode(hello));
 
     const double timeout = scene.coupling.participant_timeout_s();
@@ -44,6 +43,8 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
     if (!accepted) return 0;  // stopped before the run began
     const protocol::Welcome welcome = *accepted;
     const double dt_s = welcome.dt_fluid_s * static_cast<double>(welcome.k);
+    const bool held = solver->window_load() == WindowLoad::Constant;
+    const double lag = load_sample_lag(solver->window_load(), dt_s);  // the beams' own loads' time
     const long every = scene.time.output_every();
 
     const auto start = static_cast<std::uint64_t>(welcome.start_window);
@@ -151,7 +152,7 @@ int run_participant(const std::string& case_path, const std::string& out_dir,
       const double t = static_cast<double>(end_step) * welcome.dt_fluid_s;
       Eigen::VectorXd loads = Eigen::Map<const Eigen::VectorXd>(adv.loads.data(), adv.loads.size());
       const Eigen::VectorXd f_ext =
-          model.external_loads(scene.loads, held ? t - 0.5 * dt_s : t, scene.structure, g, motion);
+          model.external_loads(scene.loads, t - lag, scene.structure, g, motion);
       loads += f_ext;
       const Eigen::VectorXd u_before = solver->state().displacement;
       solver->set_loads(loads);

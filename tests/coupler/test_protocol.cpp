@@ -12,6 +12,7 @@ namespace protocol = fsi::protocol;
 using protocol::MessageType;
 
 using fsi::test::error_of;
+using fsi::WindowLoad;
 
 namespace {
 protocol::Frame frame_of(const std::string& bytes) {
@@ -45,11 +46,11 @@ TEST(Protocol, RoundTripsEveryMessage) {
   EXPECT_EQ(back.compute_s, 0.25);
 
   protocol::StructureHello h = small_hello("beam-fem");
-  h.window_load = "constant";
+  h.window_load = WindowLoad::Constant;
   const auto hb = protocol::decode_structure_hello(frame_of(protocol::encode(h)));
   EXPECT_EQ(hb.beam_names, h.beam_names);
   EXPECT_EQ(hb.nodes, h.nodes);
-  EXPECT_EQ(hb.window_load, "constant");
+  EXPECT_EQ(hb.window_load, WindowLoad::Constant);
   EXPECT_EQ(protocol::decode_reason(frame_of(protocol::encode_reason(MessageType::Stop, 3, "done"))),
             "done");
 }
@@ -109,17 +110,21 @@ TEST(Protocol, MalformedFramesAreRejectedNamingTheField) {
 // linear nor constant is refused, naming the field.
 TEST(Protocol, StructureHelloWindowLoadIsOptionalAndChecked) {
   protocol::StructureHello h = small_hello("external");
-  h.window_load = "linear";
+  h.window_load = WindowLoad::Constant;
   const std::string full = frame_of(protocol::encode(h)).payload;
   protocol::Writer w;
-  w.str("linear");
+  w.str("constant");
   const std::string old = full.substr(0, full.size() - w.bytes().size());  // without the field
   EXPECT_EQ(protocol::decode_structure_hello(
                 frame_of(protocol::encode_frame(MessageType::StructureHello, 0, old)))
                 .window_load,
-            "linear");
-  h.window_load = "midpoint";
-  EXPECT_EQ(error_of([&] { protocol::decode_structure_hello(frame_of(protocol::encode(h))); }),
+            WindowLoad::Linear);
+  protocol::Writer bad;  // a participant announcing a rule this coupler does not know
+  bad.str("midpoint");
+  EXPECT_EQ(error_of([&] {
+              protocol::decode_structure_hello(
+                  frame_of(protocol::encode_frame(MessageType::StructureHello, 0, old + bad.bytes())));
+            }),
             "message StructureHello: field window_load is \"midpoint\"; valid values are: linear, constant");
 }
 

@@ -23,13 +23,14 @@ std::unique_ptr<FixedPointAcceleration> make_acceleration(const std::string& nam
 void AitkenRelaxation::start_window() {
   omega_ = omega0_;
   r_prev_.clear();
+  h_prev_.clear();
 }
 
 void AitkenRelaxation::next(std::vector<double>& x, const std::vector<double>& h) {
   const std::size_t m = x.size();
   std::vector<double> r(m);
   for (std::size_t i = 0; i < m; ++i) r[i] = h[i] - x[i];
-  if (!r_prev_.empty()) {  // omega = -omega (r_prev . dr) / |dr|^2
+  if (!r_prev_.empty() && h != h_prev_) {  // omega = -omega (r_prev . dr) / |dr|^2 (header: kept on a flat H)
     double num = 0.0, den = 0.0;
     for (std::size_t i = 0; i < m; ++i) {
       const double dr = r[i] - r_prev_[i];
@@ -40,6 +41,7 @@ void AitkenRelaxation::next(std::vector<double>& x, const std::vector<double>& h
   }
   for (std::size_t i = 0; i < m; ++i) x[i] += omega_ * r[i];
   r_prev_ = std::move(r);
+  h_prev_ = h;
 }
 
 void IqnIls::start_window() {

@@ -6,7 +6,14 @@
 // when the fluid's added mass exceeds the structure's; these make it converge.
 //   - "aitken": dynamic relaxation x+ = x + omega r, r = H(x) - x, omega updated from the last
 //     two residuals (Irons & Tuck 1969; Kuettler & Wall 2008, Comput. Mech. 43), the first of
-//     each window coupling.relaxation.
+//     each window coupling.relaxation. Safeguard: when H returns exactly what it returned for
+//     the last iterate, omega is kept. The fluid clamps negative pressure to zero, so an iterate
+//     that moves the wall away from the water too fast gets no load at all, and the next one,
+//     if it is in tension too, the same answer: on that flat part of H the secant gives
+//     omega = 1, "jump to H", which lands back on the structure's unloaded answer, far outside,
+//     and the cycle repeats with a slightly smaller omega (measured in the paper's tank at
+//     l0 = 0.02 m with structure.window_load = "constant": windows cycling 4 times through the
+//     same unloaded answer; docs/stability.md, "The window load").
 //   - "iqn-ils": interface quasi-Newton with an inverse Jacobian from a least-squares model
 //     (Degroote, Bathe & Vierendeels 2009, Comput. Struct. 87): with the differences of the
 //     residuals V = [dr_i] and of the outputs W = [dH_i] of this window's iterations (and of the
@@ -52,7 +59,7 @@ public:
 
 private:
   double omega0_, omega_ = 0.0;
-  std::vector<double> r_prev_;
+  std::vector<double> r_prev_, h_prev_;
 };
 
 class IqnIls final : public FixedPointAcceleration {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <vector>
@@ -39,7 +40,8 @@ struct LinearMap {
 };
 
 /// Iterations until |H(x) - x| / |H(x)| <= tol (the coupler's test), at most `cap`.
-int iterate(FixedPointAcceleration& acc, const LinearMap& H, std::vector<double>& x, double tol, int cap) {
+template <class Map>
+int iterate(FixedPointAcceleration& acc, const Map& H, std::vector<double>& x, double tol, int cap) {
   acc.start_window();
   for (int it = 1; it <= cap; ++it) {
     const auto h = H(x);
@@ -110,6 +112,28 @@ TEST(Aitken, IsTheSecantMethodOnAScalarMap) {
   const int it = iterate(acc, H, x, 1e-12, 50);
   EXPECT_LE(it, 3);
   EXPECT_NEAR(x[0], xs[0], 1e-12);
+}
+
+// The implicit scheme's map where the fluid's pressure is clamped at zero: a structure answer
+// u = c p to a pressure p = max(0, P0 - s x) that falls as the wall moves away, x* = c P0 / (1 + c s).
+// With H(x) = max(0, 1 - 10 x) (x* = 1/11) from x = 0.05 the second and third iterates are in
+// tension (H = 0 for both); the plain secant then takes omega = 1 to x = H = 0, the unloaded
+// answer, and cycles back there (12 evaluations, x = 0 twice, worked by hand and in Python);
+// keeping omega on the flat part converges in 7.
+TEST(Aitken, KeepsItsFactorWhereTheClampedMapIsFlat) {
+  const auto H = [](const std::vector<double>& x) { return std::vector<double>{std::max(0.0, 1.0 - 10.0 * x[0])}; };
+  AitkenRelaxation acc(0.5);
+  std::vector<double> x{0.05};
+  std::vector<double> seen;
+  const auto recording = [&](const std::vector<double>& y) {
+    seen.push_back(y[0]);
+    return H(y);
+  };
+  const int it = iterate(acc, recording, x, 1e-10, 50);
+  EXPECT_LE(it, 7);
+  EXPECT_NEAR(x[0], 1.0 / 11.0, 1e-10);
+  for (std::size_t i = 0; i < seen.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j) EXPECT_NE(seen[i], seen[j]) << "iterates " << j + 1 << " and " << i + 1 << " repeat";
 }
 
 TEST(Acceleration, UnknownNameIsRefusedWithTheChoices) {

@@ -226,7 +226,7 @@ int ResultsFile::add_probe(const std::string& probe, const std::vector<Quantity>
   return h5_guard(path_, "adding probe", [&] {
     if (impl_->resume) {
       const std::string at = "/probes/" + probe;
-      FSI_CHECK(impl_->file->nameExists(at), "cannot resume " << path_ << ": it has no probe " << at);
+      if (!impl_->file->nameExists(at)) return new_probe(probe, quantities);  // a probe a newer build records: from the resume on
       H5::Group g = impl_->file->openGroup(at);
       Impl::Probe p;
       p.time = g.openDataSet("time");
@@ -247,18 +247,22 @@ int ResultsFile::add_probe(const std::string& probe, const std::vector<Quantity>
       impl_->probes.push_back(std::move(p));
       return static_cast<int>(impl_->probes.size()) - 1;
     }
-    H5::Group g = impl_->file->createGroup("/probes/" + probe);
-    Impl::Probe p;
-    p.time = make_extendible(g, "time", 1, nullptr, H5::PredType::NATIVE_DOUBLE, 4096);
-    string_attr(p.time, "unit", "s");
-    for (const auto& q : quantities) {
-      p.values.push_back(make_extendible(g, q.name, 1, nullptr, H5::PredType::NATIVE_DOUBLE, 4096));
-      string_attr(p.values.back(), "unit", q.unit);
-    }
-    p.buf_v.resize(quantities.size());
-    impl_->probes.push_back(std::move(p));
-    return static_cast<int>(impl_->probes.size()) - 1;
+    return new_probe(probe, quantities);
   });
+}
+
+int ResultsFile::new_probe(const std::string& probe, const std::vector<Quantity>& quantities) {
+  H5::Group g = impl_->file->createGroup("/probes/" + probe);
+  Impl::Probe p;
+  p.time = make_extendible(g, "time", 1, nullptr, H5::PredType::NATIVE_DOUBLE, 4096);
+  string_attr(p.time, "unit", "s");
+  for (const auto& q : quantities) {
+    p.values.push_back(make_extendible(g, q.name, 1, nullptr, H5::PredType::NATIVE_DOUBLE, 4096));
+    string_attr(p.values.back(), "unit", q.unit);
+  }
+  p.buf_v.resize(quantities.size());
+  impl_->probes.push_back(std::move(p));
+  return static_cast<int>(impl_->probes.size()) - 1;
 }
 
 void ResultsFile::record(int probe, double t, const std::vector<double>& values) {

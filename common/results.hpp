@@ -40,7 +40,8 @@ public:
     std::string name;
     std::string unit;
   };
-  /// Declares a probe with its quantities; returns its handle for record().
+  /// Declares a probe with its quantities; returns its handle for record(). On a resume, a
+  /// probe the file lacks (one a newer build records) starts at the resume.
   int add_probe(const std::string& probe, const std::vector<Quantity>& quantities);
   /// Buffers one sample (one value per quantity, in declaration order) at time t [s].
   void record(int probe, double t, const std::vector<double>& values);
@@ -82,6 +83,7 @@ public:
   const std::string& path() const { return path_; }
 
 private:
+  int new_probe(const std::string& probe, const std::vector<Quantity>& quantities);
   struct Impl;
   std::unique_ptr<Impl> impl_;
   std::string path_;

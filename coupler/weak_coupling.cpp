@@ -10,6 +10,7 @@
 #include "coupler/interface_mapping.hpp"
 #include "coupler/processes.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -296,6 +297,12 @@ private:
                       {"force_reported_y", "N/m"}, {"work", "J"}, {"work_window", "J"}, {"latency", "s"},
                       {"fluid_compute", "s"}, {"structure_compute", "s"}, {"structure_energy", "J"},
                       {"iterations", "1"}, {"residual", "1"}});
+    // The implicit scheme's every pass (the interface probe holds each window's last): its
+    // residual, and the largest window-mean pressure on the interface, 0 where the fluid's
+    // negative-pressure clamp makes the fixed-point map flat (docs/stability.md, "The window load").
+    if (scene_.coupling.scheme == "implicit")
+      passes_ = out_->add_probe("passes", {{"window", "1"}, {"pass", "1"}, {"residual", "1"},
+                                           {"pressure_max", "Pa"}});
   }
 
   /// Time at the start of window w [s]: always a step count times dt.
@@ -387,6 +394,10 @@ private:
             yy += at.next.displacement[i] * at.next.displacement[i];
           }
           residual = std::sqrt(rr / std::max(yy, 1e-300));
+          const auto& pm = at.fr.mean_pressure;
+          out_->record(passes_, time_at(window_ + 1),
+                       {double(window_), double(iterations), residual,
+                        pm.empty() ? 0.0 : *std::max_element(pm.begin(), pm.end())});
           if (residual <= scene_.coupling.tolerance || rr == 0.0) break;
           if (iterations >= scene_.coupling.max_iterations) {
             ++unconverged_;
@@ -527,6 +538,7 @@ private:
   std::unique_ptr<FixedPointAcceleration> acceleration_;  ///< implicit scheme
   int iterations_max_ = 0;
   int series_ = -1;  ///< the "interface" probe of coupling.h5
+  int passes_ = -1;  ///< its "passes" probe (implicit scheme)
   struct Attempt {
     protocol::FluidResult fr;
     Eigen::VectorXd loads;

@@ -100,6 +100,33 @@ TEST(Results, ResumeAddsANewerSnapshotField) {
   EXPECT_EQ(va, (std::vector<double>{1, 2, 1, 2, 1, 2}));
 }
 
+// Resuming a coupling.h5 of an older build that lacked a probe (the implicit scheme's "passes",
+// session 18): the probe is created and holds the resumed run's samples only; the probes the
+// file had keep their rows up to the resume.
+TEST(Results, ResumeAddsANewerProbe) {
+  const fs::path dir = fresh_dir("fsi-test-results-newprobe");
+  const fsi::Case c = tiny_case();
+  const std::string path = (dir / "coupling.h5").string();
+  {
+    fsi::ResultsFile f(path, c, "coupler");
+    const int p = f.add_probe("interface", {{"work", "J"}});
+    for (int n = 1; n <= 3; ++n) f.record(p, 0.5 * n, {double(n)});
+  }
+  {
+    fsi::ResultsFile f(path, c, "coupler", 1.0);
+    const int p = f.add_probe("interface", {{"work", "J"}});
+    const int q = f.add_probe("passes", {{"residual", "1"}});
+    f.record(p, 1.5, {30.0});
+    f.record(q, 1.5, {1e-3});
+    f.record(q, 1.5, {1e-6});
+  }
+  H5::H5File f(path, H5F_ACC_RDONLY);
+  EXPECT_EQ(read_1d(f, "/probes/interface/time"), (std::vector<double>{0.5, 1.0, 1.5}));
+  EXPECT_EQ(read_1d(f, "/probes/interface/work"), (std::vector<double>{1, 2, 30}));
+  EXPECT_EQ(read_1d(f, "/probes/passes/time"), (std::vector<double>{1.5, 1.5}));
+  EXPECT_EQ(read_1d(f, "/probes/passes/residual"), (std::vector<double>{1e-3, 1e-6}));
+}
+
 // An HDF5 failure inside the writer (here: resuming a file whose snapshot positions were
 // deleted by another program) is one fsi::Error naming the file and the operation, not an
 // H5::Exception that would end the participant with std::terminate (seen in session 10).

@@ -112,16 +112,25 @@ def check_implicit(a, reference):
     with h5py.File(out / "coupling.h5") as f:
         it, res = f["/probes/interface/iterations"][()], f["/probes/interface/residual"][()]
         tc = f["/probes/interface/time"][()]
+        pw, pn, pr = (f[f"/probes/passes/{q}"][()] for q in ("window", "pass", "residual"))
+        pt = f["/probes/passes/time"][()]
     with h5py.File(out / "fluid.h5") as f:
         tf, ts = f["/probes/bottom/time"][()], f["/snapshots/time"][()]
     windows = int(summary["counts"]["windows"])
     clean = all(len(x) > 1 and np.all(np.diff(x) > 0) for x in (t, tc, tf, ts)) and len(tc) == windows \
         and len(t) == windows + 1
-    ok = abs(ratio - 1.0) <= TOLERANCE and res.max() <= 1e-4 and it.mean() > 1.0 and clean
+    # /probes/passes holds every pass: each window's count is its iterations, numbered 1, 2, ...,
+    # at that window's time, and its last pass's residual is the window's.
+    last = np.flatnonzero(np.diff(pw, append=np.inf) != 0)
+    passes = len(pw) == it.sum() and np.array_equal(pw[last], np.arange(windows)) \
+        and np.array_equal(pn[last], it) and np.array_equal(pr[last], res) and np.array_equal(pt[last], tc) \
+        and np.all(np.diff(pn)[np.diff(pw) == 0] == 1)
+    ok = abs(ratio - 1.0) <= TOLERANCE and res.max() <= 1e-4 and it.mean() > 1.0 and clean and passes
     print(f"{'ok  ' if ok else 'FAIL'}  implicit: S1 mean over t >= 0.1 s {mean * 1e3:.3f} mm, standalone "
           f"{reference * 1e3:.3f} mm, ratio {ratio:.4f} (tolerance {TOLERANCE:.0%}); iterations mean "
           f"{it.mean():.2f} max {int(it.max())}, residual max {res.max():.2e} (1e-4); samples: structure "
           f"{len(t)}, coupling {len(tc)} for {windows} windows, strictly increasing: {clean}; "
+          f"passes {len(pw)} for {int(it.sum())} iterations, consistent: {passes}; "
           f"wall {summary.get('wall_time_s', 0):.1f} s")
     return 0 if ok else 1
 

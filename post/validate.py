@@ -320,8 +320,12 @@ STABILITY_SUITE = [
     ("rubber-gate", "cases/rubber-gate", []),
     ("rigid-roll-l0-0.002", "cases/rigid-tank-roll", ["fluid.l0=0.002", "time.end=0.5"]),
     ("hanging-baffle", "cases/hanging-baffle", []),
-    # k = 20: the weak scheme diverges within 0.04 s; auto picks implicit (docs/stability.md, "k > 1")
+    # k = 20: the weak scheme diverges within 0.04 s; auto picks implicit (docs/stability.md, "k > 1").
+    # The beams hold each window's load constant, as the fluid applies it: "linear" (Newmark's
+    # average of two windows' loads) lags it by half a window, which made 1.72 J/m at the
+    # interface here in session 15 (docs/stability.md, "The window load").
     ("elastic-roll-k20", "cases/elastic-tank-roll", ["coupling.k=20", "coupling.scheme=auto", "fluid.l0=0.008",
+                                                     "structure.window_load=constant",
                                                      "time.output_interval=0.02"]),
     ("rigid-roll-8deg", "cases/rigid-tank-roll", ["motion.amplitude_deg=8", "fluid.l0=0.005", "time.end=11.68",
                                                   "time.output_interval=0.05"]),
@@ -336,19 +340,23 @@ KNOWN_FAILURES = {
     ("elastic-roll-8deg", "interface energy"):
         "the paper's weak scheme (the case's) makes energy at this tank's interface: "
         "docs/stability.md, 'Energy made at the interface'; coupling.scheme = \"auto\" picks implicit here",
-    ("elastic-roll-k20", "interface energy"):
-        "the beams' Newmark step answers to the mean of the previous and this window's loads, the fluid "
-        "applies this window's: half a window (1 ms at k = 20) of load lag, which the roof impacts turn into "
-        "energy (coupling.h5 work - work_window; docs/stability.md, 'k = 20: the load lag')",
 }
 
 
 def stability(args):
     """Every scene of STABILITY_SUITE run to its end and checked by post/stability.py. Each keeps
     a checkpoint every 0.1 s: a suite stopped part-way continues where it was (launch keep)."""
+    labels = [label for label, _, _ in STABILITY_SUITE]
+    for name in args.scene or []:
+        if name not in labels:
+            sys.exit(f"./fsi validate stability: --scene {name}: no such scene; the suite's scenes are: "
+                     + ", ".join(labels))
     rows = []
     for label, case, sets in STABILITY_SUITE:
         out = os.path.join(args.out, "stability", label)
+        if args.scene and label not in args.scene:  # not asked for: its row as its folder holds it
+            rows.append(stability_row(label, case, sets, out, os.path.join(out, "stability.json")))
+            continue
         rc = launch(case, out, sets + [f"fluid.threads={FLUID_THREADS}", "time.checkpoint_interval=0.1"],
                     keep=True)
         check(f"stability {label} runs", rc == 0, f"exit {rc}")
@@ -424,6 +432,9 @@ def main():
     ap.add_argument("--l0", type=float, nargs="+", metavar="L0",
                     help="fluid-roll: only these resolutions [m] (default 0.005 0.004 0.003; a session "
                          "too short for all three runs them one by one, the finished ones are kept)")
+    ap.add_argument("--scene", nargs="+", metavar="LABEL",
+                    help="stability: run and check only these scenes of the suite (the others' rows in "
+                         "summary.md are read from their folders)")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
     if args.what in ("structure", "all"):

@@ -136,6 +136,19 @@ TEST(Aitken, KeepsItsFactorWhereTheClampedMapIsFlat) {
     for (std::size_t j = 0; j < i; ++j) EXPECT_NE(seen[i], seen[j]) << "iterates " << j + 1 << " and " << i + 1 << " repeat";
 }
 
+// A window whose every pass so far got the same answer (the fluid put the whole interface in
+// tension: no load at all) tries that answer itself once: if the unloaded beams are in tension
+// too, it is the fixed point. Measured in the paper's tank at l0 = 0.004 m: windows 1-4 after
+// the impulsive start took 13-14 passes halving towards it at the first factor 0.5, 3 with
+// this (docs/stability.md, "The window load"). On a constant map: 3 evaluations, 35 without.
+TEST(Aitken, TriesTheAnswerItselfWhereTheMapIsFlatFromTheStart) {
+  const auto C = [](const std::vector<double>&) { return std::vector<double>{0.3, -0.2}; };
+  AitkenRelaxation acc(0.5);
+  std::vector<double> x{0.7, 0.1};
+  EXPECT_EQ(iterate(acc, C, x, 1e-10, 50), 3);
+  EXPECT_EQ(x, (std::vector<double>{0.3, -0.2}));
+}
+
 TEST(Acceleration, UnknownNameIsRefusedWithTheChoices) {
   try {
     fsi::coupling::make_acceleration("anderson", 0.5, 0);

@@ -49,6 +49,9 @@ def plot_probes(h5path, outdir, case_name):
         if "probes" not in f:
             return made
         for name, g in f["probes"].items():
+            if name == "passes":  # the implicit scheme's every pass: not a time series
+                made += plot_passes(g, outdir, case_name)
+                continue
             t = g["time"][()]
             for q, ds in g.items():
                 if q == "time":
@@ -79,6 +82,42 @@ def plot_probes(h5path, outdir, case_name):
                 plt.close(fig)
                 made.append(png)
     return made
+
+
+def plot_passes(g, outdir, case_name):
+    """coupling.h5 /probes/passes (implicit scheme): every window's residual against its pass
+    number, the windows' pass counts, and how many passes found no load on the interface."""
+    window, npass, res = (g[q][()] for q in ("window", "pass", "residual"))
+    pmax = g["pressure_max"][()]
+    if len(window) == 0:
+        return []
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.2))
+    starts = np.flatnonzero(np.diff(window, prepend=np.nan) != 0)
+    ends = np.append(starts[1:], len(window))
+    step = max(1, len(starts) // 300)  # at most ~300 windows drawn
+    # Shown within [1e-12, 1e2]: an exact fixed point has residual 0, and an answer of exactly
+    # zero (unloaded beams at rest) makes the relative residual |y| / 0 huge.
+    shown = np.clip(res, 1e-12, 1e2)
+    for a, b in list(zip(starts, ends))[::step]:
+        a1.semilogy(npass[a:b], shown[a:b], lw=0.4, alpha=0.4, color="tab:blue")
+    flat = pmax == 0
+    a1.semilogy(npass[flat], shown[flat], "r.", ms=2,
+                label=f"no load on the interface ({flat.sum()} of {len(flat)} passes)")
+    a1.set_ylim(5e-13, 2e2)
+    a1.set(xlabel="pass within the window", ylabel="relative residual (clipped to [1e-12, 1e2])",
+           title=f"{case_name}: residual per pass ({len(starts[::step])} of {len(starts)} windows)")
+    a1.legend(fontsize=8)
+    a1.grid(alpha=0.3)
+    counts = ends - starts
+    a2.hist(counts, bins=np.arange(0.5, counts.max() + 1.5), color="tab:blue")
+    a2.set(xlabel="passes per window", ylabel="windows",
+           title=f"passes per window: mean {counts.mean():.2f}, median {np.median(counts):.0f}, max {counts.max()}")
+    a2.grid(alpha=0.3)
+    fig.tight_layout()
+    png = os.path.join(outdir, "coupling-passes.png")
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
+    return [png]
 
 
 def plot_modes(h5path, outdir, case_name):

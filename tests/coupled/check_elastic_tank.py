@@ -125,12 +125,17 @@ def check_implicit(a, reference):
     passes = len(pw) == it.sum() and np.array_equal(pw[last], np.arange(windows)) \
         and np.array_equal(pn[last], it) and np.array_equal(pr[last], res) and np.array_equal(pt[last], tc) \
         and np.all(np.diff(pn)[np.diff(pw) == 0] == 1)
-    ok = abs(ratio - 1.0) <= TOLERANCE and res.max() <= 1e-4 and it.mean() > 1.0 and clean and passes
+    # ./fsi plot draws the passes as one figure, not as time series of each column
+    subprocess.run([sys.executable, str(HERE.parent.parent / "post" / "plot.py"), str(out)], check=True,
+                   capture_output=True)
+    pngs = {p.name for p in (out / "plots").glob("*.png")}
+    plotted = "coupling-passes.png" in pngs and not any(n.startswith("probe-passes-") for n in pngs)
+    ok = abs(ratio - 1.0) <= TOLERANCE and res.max() <= 1e-4 and it.mean() > 1.0 and clean and passes and plotted
     print(f"{'ok  ' if ok else 'FAIL'}  implicit: S1 mean over t >= 0.1 s {mean * 1e3:.3f} mm, standalone "
           f"{reference * 1e3:.3f} mm, ratio {ratio:.4f} (tolerance {TOLERANCE:.0%}); iterations mean "
           f"{it.mean():.2f} max {int(it.max())}, residual max {res.max():.2e} (1e-4); samples: structure "
           f"{len(t)}, coupling {len(tc)} for {windows} windows, strictly increasing: {clean}; "
-          f"passes {len(pw)} for {int(it.sum())} iterations, consistent: {passes}; "
+          f"passes {len(pw)} for {int(it.sum())} iterations, consistent: {passes}, plotted: {plotted}; "
           f"wall {summary.get('wall_time_s', 0):.1f} s")
     return 0 if ok else 1
 

@@ -24,19 +24,18 @@ void AitkenRelaxation::start_window() {
   omega_ = omega0_;
   r_prev_.clear();
   h_prev_.clear();
-  flat_so_far_ = true;
+  second_pass_ = false;
 }
 
 void AitkenRelaxation::next(std::vector<double>& x, const std::vector<double>& h) {
   const std::size_t m = x.size();
   std::vector<double> r(m);
   for (std::size_t i = 0; i < m; ++i) r[i] = h[i] - x[i];
-  const bool flat = !r_prev_.empty() && h == h_prev_;
-  if (!r_prev_.empty() && !flat) flat_so_far_ = false;
-  if (flat && flat_so_far_) {  // header: H the same on every pass of the window: try H itself, once
-    flat_so_far_ = false;
+  const bool have = !r_prev_.empty();
+  const bool flat = have && h == h_prev_;
+  if (flat && second_pass_) {  // header: H the same for the window's first two iterates: try H itself
     omega_ = 1.0;
-  } else if (!r_prev_.empty() && !flat) {  // omega = -omega (r_prev . dr) / |dr|^2 (header: kept on a flat H)
+  } else if (have && !flat) {  // omega = -omega (r_prev . dr) / |dr|^2 (header: kept on a flat H)
     double num = 0.0, den = 0.0;
     for (std::size_t i = 0; i < m; ++i) {
       const double dr = r[i] - r_prev_[i];
@@ -48,6 +47,7 @@ void AitkenRelaxation::next(std::vector<double>& x, const std::vector<double>& h
   for (std::size_t i = 0; i < m; ++i) x[i] += omega_ * r[i];
   r_prev_ = std::move(r);
   h_prev_ = h;
+  second_pass_ = !have;
 }
 
 void IqnIls::start_window() {

@@ -13,9 +13,9 @@
 //     omega = 1, "jump to H", which lands back on the structure's unloaded answer, far outside,
 //     and the cycle repeats with a slightly smaller omega (measured in the paper's tank at
 //     l0 = 0.02 m with structure.window_load = "constant": windows cycling 4 times through the
-//     same unloaded answer; docs/stability.md, "The window load"). But where H has returned the
-//     same answer on every pass of the window so far (the whole interface in tension from the
-//     first iterate on), the next iterate is that answer itself, once: if the unloaded beams
+//     same unloaded answer; docs/stability.md, "The window load"). But where H returns the same
+//     answer for the window's first two iterates (the whole interface in tension from the
+//     first iterate on), the third iterate is that answer itself: if the unloaded beams
 //     leave the water in tension too, it is the fixed point (the paper's tank after the roll's
 //     impulsive start: 3 passes instead of 14).
 //   - "iqn-ils": interface quasi-Newton with an inverse Jacobian from a least-squares model
@@ -64,7 +64,7 @@ public:
 private:
   double omega0_, omega_ = 0.0;
   std::vector<double> r_prev_, h_prev_;
-  bool flat_so_far_ = true;  ///< every pass of this window so far returned the same H
+  bool second_pass_ = false;  ///< the next call compares the window's first two answers
 };
 
 class IqnIls final : public FixedPointAcceleration {

@@ -71,22 +71,46 @@ struct PointSet {
 // The particle columns along a segment: spacing exactly l0 from the lower (then left) end point,
 // so that the wall layer stays on the fluid lattice when the length is not a multiple of l0 (e.g.
 // a 0.508 m tank side at l0 = 0.01): a stretched spacing shifts the wall rows against the fluid
-// rows, which breaks the lattice sums of every operator next to the wall. The last particle takes
-// the rest of the length (its representative length is the remainder, so the lengths sum to len).
+// rows, which breaks the lattice sums of every operator next to the wall. The remainder
+// rho l0 = len - floor(len / l0) l0 goes to the last column, which must not reach the far end:
+// a one-sided wall meets the next wall there, whose layers and corner square begin l0/2 beyond
+// the end point. A last particle at (m - 1/2) l0 would lie up to l0/2 past the end, on the other
+// wall's particles (measured: the paper's tank at l0 = 0.008 m, 0.9 / l0 = 112.5, put three wall
+// particles l0/2 apart in each right-hand corner; the dry roof corner, too dense to read as free
+// surface, held 1.25e5 Pa in the PPE, a spurious load on the elastic walls). So, for a one-sided
+// wall, a remainder rho >= 3/4 gets its own column at its centre, (1/2 + rho/2) l0 >= 7/8 l0
+// from the corner square; a smaller one is added to the length of the last full column, which
+// stays on the lattice and leaves a gap of (1 + rho) l0 < 7/4 l0 to it (the fluid lattice leaves
+// the same gap there: the fluid block drops particles within 0.9 l0 of the wall). A plate keeps
+// its columns at (i + 1/2) l0 (its ends meet supports or are free).
 struct Columns {
   bool from_a;  // the columns start at the segment's a end
   Vec2 o, t;    // first end point, unit direction along the columns
   double len, l0;
   int m;        // column count
+  double last_along, last_length;  // the last column's position and length (m > 1)
   Columns(const Seg& s, double spacing) : l0(spacing) {
     len = (s.b - s.a).norm();
     from_a = s.a.y() < s.b.y() - 1e-12 || (std::abs(s.a.y() - s.b.y()) <= 1e-12 && s.a.x() <= s.b.x());
     o = from_a ? s.a : s.b;
     t = (from_a ? s.b - s.a : s.a - s.b) / len;
     m = std::max(1, static_cast<int>(std::ceil(len / l0 - 1e-6)));
+    last_along = (m - 0.5) * l0;
+    last_length = len - (m - 1) * l0;
+    const int full = static_cast<int>(std::floor(len / l0 + 1e-6));
+    const double rho = len / l0 - full;
+    if (s.rows == 0 && !s.both && full >= 1 && rho > 1e-6) {
+      if (rho >= 0.75) {
+        last_along = (full + 0.5 * rho) * l0;
+      } else {
+        m = full;
+        last_along = (full - 0.5) * l0;
+        last_length = (1.0 + rho) * l0;
+      }
+    }
   }
-  double along(int i) const { return m == 1 ? 0.5 * len : (i + 0.5) * l0; }
-  double length(int i) const { return m == 1 ? len : (i + 1 < m ? l0 : len - (m - 1) * l0); }
+  double along(int i) const { return m == 1 ? 0.5 * len : (i + 1 < m ? (i + 0.5) * l0 : last_along); }
+  double length(int i) const { return m == 1 ? len : (i + 1 < m ? l0 : last_length); }
   Vec2 at(int i, double off, const Vec2& n) const { return o + along(i) * t + off * n; }
 };
 

@@ -6,7 +6,8 @@
 //   particle stands for an l0 x l0 cell, so the free surface of a still block is at max.y.
 //   With surface_slope s, particles above y = max.y + s (x - x_mid) are left out (free decay).
 // - A wall polyline (or a beam, as a straight wall) is the physical wall surface. Each segment of
-//   length L gets m = round(L / l0) particles per layer at arc length (i + 1/2) L / m, offset by
+//   length L gets particles per layer at arc length (i + 1/2) l0 from its lower (then left) end,
+//   a remainder under l0 going to the last column (particle_generation.cpp, Columns), offset by
 //   (k + 1/2) l0 along the outward normal (away from the fluid): k = 0 is the wall layer, k >= 1
 //   the dummy layers. At a vertex whose outer side is convex, the corner square is filled with
 //   v + (a + 1/2) l0 n1 + (b + 1/2) l0 n2 (layer max(a, b)), exact for right angles.

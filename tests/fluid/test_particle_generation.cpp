@@ -62,6 +62,28 @@ TEST(ParticleGeneration, PaperTankAtL0_004) {
   EXPECT_EQ(rep.wall, 2 * (225 + 127) + 4);
 }
 
+// A wall whose length is not a multiple of l0 keeps its last column clear of the next wall's
+// particles: in a right-angled corner every boundary particle lies at least 7/8 l0 from every
+// other (particle_generation.cpp, Columns), and the wall layer's lengths still add up to the
+// perimeter. Before, the paper's tank at l0 = 0.008 m (0.9 / l0 = 112.5) put three wall
+// particles l0/2 apart in each right-hand corner, and the dry roof corner's PPE row held
+// 1.25e5 Pa (session 20).
+TEST(ParticleGeneration, OffLatticeWallsLeaveCornersClear) {
+  for (double l0 : {0.008, 0.005, 0.003, 0.01, 0.02, 0.004}) {
+    SCOPED_TRACE(l0);
+    const Particles P = generate_particles(test::hydrostatic(l0));
+    double dmin = 1e9, length = 0.0;
+    for (int i = 0; i < P.size(); ++i) {
+      if (P.kind[i] == Kind::Fluid) continue;
+      if (P.kind[i] == Kind::Wall) length += P.length[i];
+      for (int j = i + 1; j < P.size(); ++j)
+        if (P.kind[j] != Kind::Fluid) dmin = std::min(dmin, (P.x[i] - P.x[j]).norm());
+    }
+    EXPECT_GE(dmin, 0.875 * l0 - 1e-12);
+    EXPECT_NEAR(length, 2 * (0.9 + 0.508), 1e-9);
+  }
+}
+
 TEST(ParticleGeneration, BeamIsAWallAndOverlapsAreRemoved) {
   fsi::Case c = test::hydrostatic(0.01, 0.10, 0.06, 0.04);
   fsi::BeamSpec b;

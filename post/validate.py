@@ -323,8 +323,9 @@ STABILITY_SUITE = [
     # k = 20: the weak scheme diverges within 0.04 s; auto picks implicit (docs/stability.md, "k > 1").
     # The beams hold each window's load constant, as the fluid applies it: "linear" (Newmark's
     # average of two windows' loads) lags it by half a window, which made 1.72 J/m at the
-    # interface here in session 15 (docs/stability.md, "The window load"); held, it still makes
-    # 1.22 J/m at l0 = 0.008 m (session 19; KNOWN_FAILURES).
+    # interface here in session 15 (docs/stability.md, "The window load"). Held, it still made
+    # 1.22 J/m (session 19) until the tank's corners were mended (session 20: 0.05 J/m made,
+    # 9 windows at the pass cap instead of 243; docs/stability.md, "Hot dry corners").
     ("elastic-roll-k20", "cases/elastic-tank-roll", ["coupling.k=20", "coupling.scheme=auto", "fluid.l0=0.008",
                                                      "structure.window_load=constant",
                                                      "time.output_interval=0.02"]),
@@ -341,10 +342,6 @@ KNOWN_FAILURES = {
     ("elastic-roll-8deg", "interface energy"):
         "the paper's weak scheme (the case's) makes energy at this tank's interface: "
         "docs/stability.md, 'Energy made at the interface'; coupling.scheme = \"auto\" picks implicit here",
-    ("elastic-roll-k20", "interface energy"):
-        "with the load held over each window (no load lag) the implicit scheme still makes energy, in steps "
-        "at 0.45-0.6 s and 1.1-1.3 s and in a spike at 2.2 s (1.22 J/m, 0.89 allowed), while 243 of the "
-        "1250 windows stop at the 50-pass cap and hand on their last iterate (docs/stability.md, 'The suite')",
 }
 
 

@@ -88,18 +88,19 @@ struct Columns {
   Vec2 o, t;    // first end point, unit direction along the columns
   double len, l0;
   int m;        // column count
-  double last_along, last_length;  // the last column's position and length (m > 1)
+  double last_along, last_length;  // the last column's position and length
   Columns(const Seg& s, double spacing) : l0(spacing) {
     len = (s.b - s.a).norm();
     from_a = s.a.y() < s.b.y() - 1e-12 || (std::abs(s.a.y() - s.b.y()) <= 1e-12 && s.a.x() <= s.b.x());
     o = from_a ? s.a : s.b;
     t = (from_a ? s.b - s.a : s.a - s.b) / len;
-    m = std::max(1, static_cast<int>(std::ceil(len / l0 - 1e-6)));
+    const int full = static_cast<int>(std::floor(len / l0 + 1e-6));  // whole columns
+    const double rho = len / l0 - full;                                // the remainder [l0]
+    const bool partial = rho > 1e-6;
+    m = std::max(1, full + (partial ? 1 : 0));
     last_along = (m - 0.5) * l0;
     last_length = len - (m - 1) * l0;
-    const int full = static_cast<int>(std::floor(len / l0 + 1e-6));
-    const double rho = len / l0 - full;
-    if (s.rows == 0 && !s.both && full >= 1 && rho > 1e-6) {
+    if (s.rows == 0 && !s.both && full >= 1 && partial) {
       if (rho >= 0.75) {
         last_along = (full + 0.5 * rho) * l0;
       } else {
@@ -108,9 +109,10 @@ struct Columns {
         last_length = (1.0 + rho) * l0;
       }
     }
+    if (m == 1) last_along = 0.5 * len, last_length = len;  // a single column spans the segment
   }
-  double along(int i) const { return m == 1 ? 0.5 * len : (i + 1 < m ? (i + 0.5) * l0 : last_along); }
-  double length(int i) const { return m == 1 ? len : (i + 1 < m ? l0 : last_length); }
+  double along(int i) const { return i + 1 < m ? (i + 0.5) * l0 : last_along; }
+  double length(int i) const { return i + 1 < m ? l0 : last_length; }
   Vec2 at(int i, double off, const Vec2& n) const { return o + along(i) * t + off * n; }
 };
 

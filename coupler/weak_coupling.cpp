@@ -387,13 +387,17 @@ private:
           for (std::size_t i = 0; i < m; ++i) vel[i] = (y[i] - state_.displacement[i]) / dt_s;
           at = attempt(vel, zero);
           account(at);
-          double rr = 0.0, yy = 0.0;
+          double rr = 0.0, hh = 0.0, yy = 0.0;
           for (std::size_t i = 0; i < m; ++i) {
             r[i] = at.next.displacement[i] - y[i];
             rr += r[i] * r[i];
-            yy += at.next.displacement[i] * at.next.displacement[i];
+            hh += at.next.displacement[i] * at.next.displacement[i];
+            yy += y[i] * y[i];
           }
-          residual = std::sqrt(rr / std::max(yy, 1e-300));
+          // |H(x) - x| / |H(x)|; where H(x) is exactly zero (a structure unloaded and at rest),
+          // relative to the iterate instead, which is then the residual's whole size: 1 (it used
+          // to print sqrt(rr / 1e-300), ~1e148). Both zero: rr = 0, converged.
+          residual = std::sqrt(rr / std::max(hh > 0.0 ? hh : yy, 1e-300));
           const auto& pm = at.fr.mean_pressure;
           out_->record(passes_, time_at(window_ + 1),
                        {double(window_), double(iterations), residual,

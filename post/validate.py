@@ -349,7 +349,8 @@ STABILITY_SUITE = [
 KNOWN_FAILURES = {
     ("elastic-roll-8deg", "interface energy"):
         "the paper's weak scheme (the case's) makes energy at this tank's interface: "
-        "docs/stability.md, 'Energy made at the interface'; coupling.scheme = \"auto\" picks implicit here",
+        "docs/stability.md, 'Energy made at the interface'; coupling.scheme = \"auto\" picks implicit here "
+        "(the scene elastic-roll-8deg-auto)",
 }
 
 

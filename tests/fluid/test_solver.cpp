@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "common/error.hpp"
+#include "common/protocol.hpp"
 #include "fluid/mps_solver.hpp"
 #include "fluid/validation.hpp"
 #include "scenes.hpp"
@@ -85,6 +86,39 @@ TEST(Reproducibility, SameResultRunToRun) {
   for (int i = 0; i < a.particles().size(); ++i) {
     ASSERT_EQ(a.pressure()[i], b.pressure()[i]);
     ASSERT_EQ(a.positions()[i], b.positions()[i]);
+  }
+}
+
+// The implicit scheme's rewind: a step repeated from the restored state (which keeps the
+// neighbour lists of its first attempt, MpsSolver::search) repeats it to the bit, on a step that
+// reorders the fluid slots (step 50) too, and the run then goes on exactly as one never rewound
+// and as a fresh solver given the same state (which builds its own lists).
+TEST(Reproducibility, RewoundStepRepeatsItself) {
+  fsi::Case c = test::dam_break(0.01, 2e-4);
+  MpsSolver a(c), b(c), fresh(c);
+  for (int k = 0; k < 50; ++k) {
+    a.step();
+    b.step();
+  }
+  fsi::protocol::Writer w;
+  b.save_state(w);
+  const std::string saved = w.bytes();
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    fsi::protocol::Reader r(saved, "test state");
+    b.restore_state(r);
+    b.step();
+  }
+  fsi::protocol::Reader r(saved, "test state");
+  fresh.restore_state(r);
+  for (MpsSolver* s : {&a, &fresh}) s->step();
+  for (int k = 0; k < 60; ++k)
+    for (MpsSolver* s : {&a, &b, &fresh}) s->step();
+  for (const MpsSolver* s : {&b, &fresh}) {
+    ASSERT_EQ(a.particles().size(), s->particles().size());
+    for (int i = 0; i < a.particles().size(); ++i) {
+      ASSERT_EQ(a.pressure()[i], s->pressure()[i]) << "particle slot " << i;
+      ASSERT_EQ(a.positions()[i], s->positions()[i]) << "particle slot " << i;
+    }
   }
 }
 

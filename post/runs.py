@@ -16,6 +16,7 @@ launcher), ignoring NEUTRAL_KEYS, which change how a run is kept, not what it co
 """
 import json
 import os
+import tomllib
 
 NEUTRAL_KEYS = {"time.checkpoint_interval"}
 
@@ -83,6 +84,24 @@ def command(bin_dir, case, out, overrides):
     os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
     finished(out, case, overrides)  # before the run: a stopped one continues next time
     return cmd, False
+
+
+def checkpoint_time(out):
+    """The simulated time [s] of OUT's latest checkpoint, or None (no checkpoint, or no resolved
+    case beside it). `latest` names the window of a coupled run (k fluid steps each) and the step
+    of a fluid-alone run (common/checkpoint.hpp)."""
+    try:
+        with open(os.path.join(out, "checkpoint", "latest")) as f:
+            n = int(f.read().split()[0])
+        with open(os.path.join(out, "case.resolved.toml"), "rb") as f:
+            c = tomllib.load(f)
+        with open(os.path.join(out, "summary.json")) as f:
+            coupled = "fsi-coupler" in json.load(f).get("processes", [])
+        dt = float(c["time"]["dt"])
+        k = int(c.get("coupling", {}).get("k", 1)) if coupled else 1
+    except (OSError, ValueError, KeyError, IndexError, TypeError, tomllib.TOMLDecodeError):
+        return None
+    return n * k * dt
 
 
 def finished(out, case, overrides):

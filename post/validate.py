@@ -419,8 +419,14 @@ def stability_row(label, case, sets, out, report):
     verdict = ("all {} pass".format(len(checks)) if checks and not failed else
                "; ".join(f"**{c['check']}** failed{' (known)' if (label, c['check']) in KNOWN_FAILURES else ''}: "
                          f"{c['detail']}" for c in failed) or "not checked")
-    return (f"| {label} | `{case}` {' '.join(sets)} | {summary.get('status', 'not run')} | "
-            f"{summary.get('simulated_time_s', 0):g} s | {summary.get('wall_time_s', 0):.0f} s | "
+    status, simulated = summary.get("status", "not run"), summary.get("simulated_time_s", 0)
+    if status == "running":  # not by this suite, which waits for its runs: killed or stopped
+        t = runs.checkpoint_time(out)
+        status = ("stopped, no checkpoint" if t is None else
+                  f"stopped; continues from its checkpoint at t = {t:g} s")
+        simulated = t or 0
+    return (f"| {label} | `{case}` {' '.join(sets)} | {status} | "
+            f"{simulated:g} s | {summary.get('wall_time_s', 0):.0f} s | "
             f"{summary.get('counts', {}).get('particles', '')} | {scheme} | {verdict} |")
 
 

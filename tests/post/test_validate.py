@@ -5,7 +5,9 @@
   - a known failure (KNOWN_FAILURES) fails: XFAIL, not counted;
   - a known failure passes: XPASS, counted (its reason is out of date);
   - no report: FAIL;
-  - the summary row names a failed check, marks a known one, and says "all N pass" otherwise.
+  - the summary row names a failed check, marks a known one, and says "all N pass" otherwise;
+  - a run left "running" (killed or stopped between sessions) shows as stopped at its latest
+    checkpoint's time: window x k x dt when coupled, step x dt alone.
 
     test_validate.py
 """
@@ -49,6 +51,19 @@ def main():
         row = validate.stability_row(known[0], "cases/x", [], d, os.path.join(d, "known.json"))
         check("(known)" in row, "the summary row marks a known failure")
         check("all 2 pass" in validate.stability_row("any-scene", "cases/x", [], d, good), "all pass: counted")
+        for procs, latest, t in ((["fsi-coupler", "fsi-fluid", "fsi-structure"], 150, "0.06 s"),
+                                 (["fsi-fluid"], 9000, "0.9 s")):
+            run = os.path.join(d, "stopped-" + procs[0])
+            os.makedirs(os.path.join(run, "checkpoint"))
+            with open(os.path.join(run, "summary.json"), "w") as f:
+                json.dump({"status": "running", "processes": procs, "simulated_time_s": 0}, f)
+            with open(os.path.join(run, "checkpoint", "latest"), "w") as f:
+                f.write(f"{latest}\n")
+            with open(os.path.join(run, "case.resolved.toml"), "w") as f:
+                f.write("[time]\ndt = 1e-4\n\n[coupling]\nk = 4\n")
+            row = validate.stability_row("any-scene", "cases/x", [], run, good)
+            check(f"stopped; continues from its checkpoint at t = {t}" in row and f"| {t} |" in row,
+                  f"a stopped run ({procs[0]}, latest {latest}) shows its checkpoint's time {t}: {row}")
     sys.exit(exit_code())
 
 

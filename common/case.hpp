@@ -188,6 +188,12 @@ struct CouplingParams {
   /// coupling.acceleration: implicit, "aitken" (dynamic relaxation) or "iqn-ils" (interface
   /// quasi-Newton, least squares; coupler/acceleration.hpp).
   std::string acceleration = "aitken";
+  /// coupling.predictor: implicit, the window's first iterate of the end-of-window displacement
+  /// from the structure's last windows: "secant" 2 y_n - y_(n-1) (linear extrapolation, as
+  /// preCICE's first extrapolation order; y_n + dt v_n in the first window), or "velocity"
+  /// y_n + dt v_n. Newmark's velocity v_n oscillates from window to window under a chattering
+  /// load, which the secant (v_(n-1) + v_n) / 2 averages out (docs/stability.md).
+  std::string predictor = "secant";
   /// coupling.reused_windows: iqn-ils, past windows whose columns the model keeps (0: none).
   /// A resumed run starts the model empty, so with > 0 it is not bitwise the uninterrupted run.
   int reused_windows = 0;

@@ -612,6 +612,7 @@ Case build_case(const toml::table& root, Context& ctx, const std::string& direct
     c.coupling.max_iterations = static_cast<int>(s.integer("max_iterations", c.coupling.max_iterations, 1, 10000));
     c.coupling.relaxation = s.number("relaxation", c.coupling.relaxation, positive(), "[-]");
     c.coupling.acceleration = s.choice("acceleration", c.coupling.acceleration, {"aitken", "iqn-ils"});
+    c.coupling.predictor = s.choice("predictor", c.coupling.predictor, {"secant", "velocity"});
     c.coupling.reused_windows = static_cast<int>(s.integer("reused_windows", c.coupling.reused_windows, 0, 100));
     c.coupling.loads = s.choice("loads", c.coupling.loads, {"auto", "reference", "follower"});
     if (!c.coupling.curve_keys.empty())

@@ -254,6 +254,7 @@ private:
     s.f64s(std::vector<double>(prev_loads_.data(), prev_loads_.data() + prev_loads_.size()));
     s.f64(wall_before_ + since(wall0_));  // the run's wall time so far, all launches together
     s.f64(work_window_);
+    s.f64s(prev_displacement_);  // since session 21: the resumed "secant" predictor's y_(n-1)
     checkpoint::save(o_.out_dir, "coupler", w, s);
     checkpoint::commit(o_.out_dir, w);  // only now is window w the one to resume from
   }
@@ -276,6 +277,13 @@ private:
     if (!r.at_end()) wall_before_ = r.f64("wall_time");  // absent before session 8
     // absent before session 15: unknown from here on
     work_window_ = r.at_end() ? std::numeric_limits<double>::quiet_NaN() : r.f64("work_window");
+    // absent before session 21: the first window after the resume then predicts from v_n
+    if (!r.at_end()) {
+      prev_displacement_ = r.f64s("previous_displacement", -1);
+      FSI_CHECK(prev_displacement_.empty() || prev_displacement_.size() == n,
+                "coupler checkpoint: previous_displacement holds " << prev_displacement_.size()
+                                                                   << " values, expected " << n);
+    }
     r.finish();
     FSI_CHECK(same, "--resume: " << structure_name_ << " restored a state at window " << start_
                                  << " that differs from the coupler's checkpoint (files of "
@@ -375,10 +383,13 @@ private:
         // Fixed-point iterations on the end-of-window displacement y_{n+1}, accelerated by
         // coupling.acceleration (coupler/acceleration.hpp); the fluid moves the particles
         // linearly from y_n to the iterate over the window (velocity (y - y_n) / dt_s, no
-        // acceleration).
+        // acceleration). The first iterate: coupling.predictor (common/case.hpp).
         const std::size_t m = 3 * nn;
         std::vector<double> y(m), zero(m, 0.0), vel(m), r(m);
-        for (std::size_t i = 0; i < m; ++i) y[i] = state_.displacement[i] + dt_s * state_.velocity[i];
+        const bool secant = scene_.coupling.predictor == "secant" && !prev_displacement_.empty();
+        for (std::size_t i = 0; i < m; ++i)
+          y[i] = secant ? 2.0 * state_.displacement[i] - prev_displacement_[i]
+                        : state_.displacement[i] + dt_s * state_.velocity[i];
         acceleration_->start_window();
         for (iterations = 1;; ++iterations) {
           if (iterations > 1)
@@ -435,6 +446,7 @@ private:
         work_window_ += loads[k] * (next.displacement[i] - state_.displacement[i]);
       }
       prev_loads_ = loads;
+      prev_displacement_ = std::move(state_.displacement);
       state_ = std::move(next);
       exchange_ += latency;
       fluid_total_ += fluid_s;
@@ -538,6 +550,7 @@ private:
   double work_ = 0.0, exchange_ = 0.0, fluid_total_ = 0.0, structure_total_ = 0.0;
   double work_window_ = 0.0;  ///< the interface work with each window's own load (see loop())
   Eigen::VectorXd prev_loads_;  ///< the previous window's nodal loads (work_)
+  std::vector<double> prev_displacement_;  ///< y_(n-1), the implicit "secant" predictor's (empty: none yet)
   long iterations_total_ = 0, unconverged_ = 0;  ///< implicit scheme
   std::unique_ptr<FixedPointAcceleration> acceleration_;  ///< implicit scheme
   int iterations_max_ = 0;

@@ -24,6 +24,10 @@ to 0.1 s (500 windows of k = 1) with a checkpoint every 0.02 s (100 windows):
      another key (fluid.l0) is refused, naming the key.
   6. every resumed run's summary.json gives as its wall time the launches' sum (the time to the
      checkpoint, kept in it, plus the resumed launch), more than the resumed launch's own.
+  7. the implicit scheme (the same still water, coupling.scheme = "implicit"): fsi-fluid killed,
+     resumed, every dataset equal to the uninterrupted implicit run's. The window's first iterate
+     (coupling.predictor = "secant", 2 y_n - y_(n-1)) needs the window before the checkpoint,
+     which the coupler's checkpoint keeps.
 Acceptance of issue 7: "A resumed run matches the uninterrupted run: probe histories identical
 to the last bit at the same thread count (a test asserts it after a kill -9 of each process in
 turn)."
@@ -160,6 +164,19 @@ def main():
     failed += bool(bad) or not resumed or rc == 0
     print(f"{'FAIL' if bad or not resumed or rc == 0 else 'ok  '}  fsi-fluid alone killed (exit {rc}), resumed from "
           f"step {at}: {'identical to the uninterrupted run' if not bad else 'differs: ' + '; '.join(bad[:5])}")
+    # the implicit scheme: its first iterate extrapolates from the last two windows
+    isets = SETS + ["coupling.scheme=implicit"]
+    ifull = a.work / "implicit-uninterrupted"
+    launch(a.bin, case, ifull, isets)
+    out = a.work / "implicit-killed"
+    rc, _, log = kill_and_resume(a.bin, case, out, "fsi-fluid", isets)
+    resumed = [line for line in log.splitlines() if "resuming at window" in line]
+    bad = differences(ifull, out)
+    failed += bool(bad)
+    print(f"{'FAIL' if bad else 'ok  '}  implicit scheme, fsi-fluid killed (launcher exit {rc}), "
+          f"{resumed[0].strip() if resumed else 'no resume line'}; "
+          f"{'identical to the uninterrupted run' if not bad else 'differs: ' + '; '.join(bad[:5])}")
+
     failed += extend(a.bin, case, a.work / "uninterrupted", a.work / "extended", SETS, None)
     failed += extend(a.bin, roll, full, a.work / "fluid-extended", sets, ("fluid.h5",))
     return 1 if failed else 0

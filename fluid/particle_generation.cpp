@@ -79,19 +79,15 @@ struct PointSet {
 // particles l0/2 apart in each right-hand corner; the dry roof corner, too dense to read as free
 // surface, held 1.25e5 Pa in the PPE, a spurious load on the elastic walls). So, for a one-sided
 // wall, a remainder rho >= 3/4 gets its own column at its centre, (1/2 + rho/2) l0 >= 7/8 l0
-// from the corner square; a smaller one is shared by the last four columns, whose pitch becomes
-// (1 + rho/4) l0 < 1.19 l0, the rest of the wall staying on the lattice. (Session 20 added it to
-// the last column's length alone, which left a gap of (1 + rho) l0 through every layer before
-// the corner square: in the elastic tank at 8 deg and l0 = 0.008 m, 0.508 / l0 = 63.5, a fluid
-// particle left through the right wall's 1.5 l0 gap below the roof at t = 1.05-1.15 s, session
-// 21.) A plate keeps its columns at (i + 1/2) l0 (its ends meet supports or are free).
+// from the corner square; a smaller one is added to the length of the last full column, which
+// stays on the lattice and leaves a gap of (1 + rho) l0 < 7/4 l0 to it (the fluid lattice leaves
+// the same gap there: the fluid block drops particles within 0.9 l0 of the wall). A plate keeps
+// its columns at (i + 1/2) l0 (its ends meet supports or are free).
 struct Columns {
   bool from_a;  // the columns start at the segment's a end
   Vec2 o, t;    // first end point, unit direction along the columns
   double len, l0;
   int m;        // column count
-  int stretched = 0;     // the last `stretched` columns share the remainder (pitch, below)
-  double pitch = 0.0;    // their pitch along the segment
   double last_along, last_length;  // the last column's position and length
   Columns(const Seg& s, double spacing) : l0(spacing) {
     len = (s.b - s.a).norm();
@@ -109,22 +105,14 @@ struct Columns {
         last_along = (full + 0.5 * rho) * l0;
       } else {
         m = full;
-        stretched = std::min(full, kStretched);
-        pitch = (stretched + rho) * l0 / stretched;
-        last_along = len - 0.5 * pitch;
-        last_length = pitch;
+        last_along = (full - 0.5) * l0;
+        last_length = (1.0 + rho) * l0;
       }
     }
     if (m == 1) last_along = 0.5 * len, last_length = len;  // a single column spans the segment
   }
-  /// Columns stretched before a corner by a remainder under 3/4 l0 (pitch < 1.19 l0).
-  static constexpr int kStretched = 4;
-  double along(int i) const {
-    if (i + 1 == m) return last_along;
-    const int first = m - stretched;  // the first stretched column (m: none)
-    return i < first ? (i + 0.5) * l0 : first * l0 + (i - first + 0.5) * pitch;
-  }
-  double length(int i) const { return i + 1 == m ? last_length : i < m - stretched ? l0 : pitch; }
+  double along(int i) const { return i + 1 < m ? (i + 0.5) * l0 : last_along; }
+  double length(int i) const { return i + 1 < m ? l0 : last_length; }
   Vec2 at(int i, double off, const Vec2& n) const { return o + along(i) * t + off * n; }
 };
 

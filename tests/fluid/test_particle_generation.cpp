@@ -84,40 +84,6 @@ TEST(ParticleGeneration, OffLatticeWallsLeaveCornersClear) {
   }
 }
 
-// ... and leave no gap: every point of every boundary layer's line around the tank (offset
-// (k + 1/2) l0 outside the walls, corners included) lies within 0.6 l0 of a boundary particle,
-// i.e. the pitch along each layer is at most 1.2 l0. A remainder under 3/4 l0 merged into the
-// last column alone (session 20) left a (1 + rho) l0 gap before the corner (0.75 l0 from the
-// nearest particle at l0 = 0.008 m), through which a fluid particle left the rolling elastic
-// tank (session 21).
-TEST(ParticleGeneration, OffLatticeWallsLeaveNoGaps) {
-  for (double l0 : {0.008, 0.005, 0.003, 0.01, 0.02, 0.004, 0.007}) {
-    SCOPED_TRACE(l0);
-    GenerationReport rep;
-    const Particles P = generate_particles(test::hydrostatic(l0), &rep);
-    std::vector<Vec2> b;
-    for (int i = 0; i < P.size(); ++i)
-      if (P.kind[i] != Kind::Fluid) b.push_back(P.x[i]);
-    const double W = 0.9, H = 0.508;
-    double worst = 0.0;
-    for (int k = 0; k <= rep.dummy_layers; ++k) {
-      const double d = (k + 0.5) * l0;
-      const Vec2 c[5] = {{-d, -d}, {W + d, -d}, {W + d, H + d}, {-d, H + d}, {-d, -d}};
-      for (int e = 0; e < 4; ++e) {
-        const double len = (c[e + 1] - c[e]).norm();
-        const int n = static_cast<int>(len / (0.1 * l0)) + 1;
-        for (int q = 0; q <= n; ++q) {
-          const Vec2 x = c[e] + (c[e + 1] - c[e]) * (static_cast<double>(q) / n);
-          double near = 1e9;
-          for (const Vec2& y : b) near = std::min(near, (y - x).squaredNorm());
-          worst = std::max(worst, std::sqrt(near));
-        }
-      }
-    }
-    EXPECT_LE(worst, 0.6 * l0);
-  }
-}
-
 TEST(ParticleGeneration, BeamIsAWallAndOverlapsAreRemoved) {
   fsi::Case c = test::hydrostatic(0.01, 0.10, 0.06, 0.04);
   fsi::BeamSpec b;

@@ -335,12 +335,14 @@ STABILITY_SUITE = [
                                                       "time.end=11.68", "time.output_interval=0.05"]),
     ("rigid-roll-50T", "cases/rigid-tank-roll", ["fluid.l0=0.008", "time.end=58.4", "time.output_interval=0.1"]),
     # The elastic 8-deg roll with the scheme the product picks for this tank (auto: implicit,
-    # ratio 49 > 25), beside the paper's weak scheme above (its known failure). At 0.008 m: the
-    # implicit scheme's ~5.7 passes per window would make 0.005 m 3-6 h here (session 21). The load
-    # held, as at k = 20: with "linear" the half-window lag alone made 0.31 J/m at the interface
-    # in the first 0.35 s, growing ~1 J/m per second (0.79 allowed then; session 21).
+    # ratio 49 > 25), beside the paper's weak scheme above (its known failure). The load held, as
+    # at k = 20: with "linear" the half-window lag alone made 0.31 J/m at the interface in the
+    # first 0.35 s, growing ~1 J/m per second (0.79 allowed then). At l0 = 0.01 m, where the tank's
+    # walls leave no gap before the corners (0.9 / l0 = 90, 0.508 / l0 = 50.8: the remainder gets
+    # its own column); at 0.008 m a fluid particle left through the right wall's 1.5 l0 gap at
+    # t = 1.05-1.15 s (docs/stability.md, "Gaps before the corners"; session 21).
     ("elastic-roll-8deg-auto", "cases/elastic-tank-roll", ["motion.amplitude_deg=8", "coupling.scheme=auto",
-                                                           "fluid.l0=0.008", "structure.window_load=constant",
+                                                           "fluid.l0=0.01", "structure.window_load=constant",
                                                            "time.end=11.68", "time.output_interval=0.05"]),
 ]
 

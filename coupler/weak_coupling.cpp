@@ -278,12 +278,7 @@ private:
     // absent before session 15: unknown from here on
     work_window_ = r.at_end() ? std::numeric_limits<double>::quiet_NaN() : r.f64("work_window");
     // absent before session 21: the first window after the resume then predicts from v_n
-    if (!r.at_end()) {
-      prev_displacement_ = r.f64s("previous_displacement", -1);
-      FSI_CHECK(prev_displacement_.empty() || prev_displacement_.size() == n,
-                "coupler checkpoint: previous_displacement holds " << prev_displacement_.size()
-                                                                   << " values, expected " << n);
-    }
+    if (!r.at_end()) prev_displacement_ = r.f64s("previous_displacement", static_cast<long>(n));
     r.finish();
     FSI_CHECK(same, "--resume: " << structure_name_ << " restored a state at window " << start_
                                  << " that differs from the coupler's checkpoint (files of "
@@ -398,17 +393,16 @@ private:
           for (std::size_t i = 0; i < m; ++i) vel[i] = (y[i] - state_.displacement[i]) / dt_s;
           at = attempt(vel, zero);
           account(at);
-          double rr = 0.0, hh = 0.0, yy = 0.0;
+          double rr = 0.0, hh = 0.0;
           for (std::size_t i = 0; i < m; ++i) {
             r[i] = at.next.displacement[i] - y[i];
             rr += r[i] * r[i];
             hh += at.next.displacement[i] * at.next.displacement[i];
-            yy += y[i] * y[i];
           }
           // |H(x) - x| / |H(x)|; where H(x) is exactly zero (a structure unloaded and at rest),
-          // relative to the iterate instead, which is then the residual's whole size: 1 (it used
-          // to print sqrt(rr / 1e-300), ~1e148). Both zero: rr = 0, converged.
-          residual = std::sqrt(rr / std::max(hh > 0.0 ? hh : yy, 1e-300));
+          // r = -x: relative to the iterate instead, the residual's whole size, 1 (it used to
+          // print sqrt(rr / 1e-300), ~1e148). Both zero: rr = 0, converged.
+          residual = std::sqrt(rr / std::max(hh > 0.0 ? hh : rr, 1e-300));
           const auto& pm = at.fr.mean_pressure;
           out_->record(passes_, time_at(window_ + 1),
                        {double(window_), double(iterations), residual,

@@ -100,13 +100,12 @@ void MpsSolver::search() {
     P_.permute_leading(cell_order(P_.x, nfluid_, radius));
   // A pass of the implicit scheme after the window's first starts from the restored state, so
   // from the positions of the last build bit for bit (the reordering above is a function of them
-  // too): build is a function of the positions, the flags and the radii, so its lists would be
-  // the same and are kept. Every other step moves the particles and rebuilds.
-  if (listed_x_ == P_.x && listed_flags_ == has_list_ && nl_.radius() == radius && nl_.inner_radius() == inner)
-    return;
+  // too): build is a function of the positions, the flags and the radii, and the last two are
+  // fixed at construction, so its lists would be the same and are kept. Every other step moves
+  // the particles and rebuilds (the radius test: the first step, before any build).
+  if (nl_.radius() == radius && listed_x_ == P_.x) return;
   nl_.build(P_.x, has_list_, radius, inner);
   listed_x_ = P_.x;
-  listed_flags_ = has_list_;
 }
 
 void MpsSolver::explicit_part() {

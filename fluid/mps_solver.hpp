@@ -210,8 +210,7 @@ private:
   PressurePoisson ppe_;
   NeighborList nl_;
   std::vector<std::uint8_t> has_list_;
-  std::vector<Vec2> listed_x_;                ///< the positions nl_ was built from (search)
-  std::vector<std::uint8_t> listed_flags_;   ///< and its wants_list flags
+  std::vector<Vec2> listed_x_;  ///< the positions nl_ was built from (search)
   static constexpr long kStateFormat = 2;  ///< save_state's layout (restore_state reads 1 and 2)
   int nfluid_ = 0;  ///< the fluid particles are slots [0, nfluid_) (generation puts them first)
   std::vector<Vec2> scratch_;

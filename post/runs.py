@@ -86,22 +86,25 @@ def command(bin_dir, case, out, overrides):
     return cmd, False
 
 
-def checkpoint_time(out):
-    """The simulated time [s] of OUT's latest checkpoint, or None (no checkpoint, or no resolved
-    case beside it). `latest` names the window of a coupled run (k fluid steps each) and the step
-    of a fluid-alone run (common/checkpoint.hpp)."""
+def simulated_time(run_dir, n, coupled):
+    """The simulated time [s] at window n of a coupled run (k fluid steps each) or step n of a
+    fluid-alone run, from RUN_DIR/case.resolved.toml."""
+    with open(os.path.join(run_dir, "case.resolved.toml"), "rb") as f:
+        c = tomllib.load(f)
+    k = int(c.get("coupling", {}).get("k", 1)) if coupled else 1
+    return n * k * float(c["time"]["dt"])
+
+
+def checkpoint_time(out, summary):
+    """The simulated time [s] of OUT's latest checkpoint (`latest` names a coupled run's window, a
+    fluid-alone run's step: common/checkpoint.hpp), or None (no checkpoint or no resolved case).
+    summary: OUT's summary.json, which says whether the coupler ran."""
     try:
         with open(os.path.join(out, "checkpoint", "latest")) as f:
             n = int(f.read().split()[0])
-        with open(os.path.join(out, "case.resolved.toml"), "rb") as f:
-            c = tomllib.load(f)
-        with open(os.path.join(out, "summary.json")) as f:
-            coupled = "fsi-coupler" in json.load(f).get("processes", [])
-        dt = float(c["time"]["dt"])
-        k = int(c.get("coupling", {}).get("k", 1)) if coupled else 1
+        return simulated_time(out, n, "fsi-coupler" in summary.get("processes", []))
     except (OSError, ValueError, KeyError, IndexError, TypeError, tomllib.TOMLDecodeError):
         return None
-    return n * k * dt
 
 
 def finished(out, case, overrides):

@@ -216,12 +216,10 @@ def run_variant(case, out, overrides, bin_dir=BIN):
 
 def resumed_at(run_dir, summary):
     """The simulated time [s] a resumed launch started from (its checkpoint), from its summary."""
-    with open(os.path.join(run_dir, "case.resolved.toml"), "rb") as f:
-        c = tomllib.load(f)
-    dt, fig = float(c["time"]["dt"]), summary.get("figures", {})
+    fig = summary.get("figures", {})
     if "resumed_at_window" in fig:
-        return fig["resumed_at_window"] * int(c.get("coupling", {}).get("k", 1)) * dt
-    return fig["resumed_at_step"] * dt
+        return runs.simulated_time(run_dir, fig["resumed_at_window"], coupled=True)
+    return runs.simulated_time(run_dir, fig["resumed_at_step"], coupled=False)
 
 
 def saved_sample(out):

@@ -423,7 +423,7 @@ def stability_row(label, case, sets, out, report):
                          f"{c['detail']}" for c in failed) or "not checked")
     status, simulated = summary.get("status", "not run"), summary.get("simulated_time_s", 0)
     if status == "running":  # not by this suite, which waits for its runs: killed or stopped
-        t = runs.checkpoint_time(out)
+        t = runs.checkpoint_time(out, summary)
         status = ("stopped, no checkpoint" if t is None else
                   f"stopped; continues from its checkpoint at t = {t:g} s")
         simulated = t or 0

@@ -81,14 +81,24 @@ struct PointSet {
 // wall, a remainder rho >= 3/4 gets its own column at its centre, (1/2 + rho/2) l0 >= 7/8 l0
 // from the corner square; a smaller one is added to the length of the last full column, which
 // stays on the lattice and leaves a gap of (1 + rho) l0 < 7/4 l0 to it (the fluid lattice leaves
-// the same gap there: the fluid block drops particles within 0.9 l0 of the wall). A plate keeps
-// its columns at (i + 1/2) l0 (its ends meet supports or are free).
+// the same gap there: the fluid block drops particles within 0.9 l0 of the wall).
+// That gap ran through every layer: at l0 = 0.008 m (rho = 1/2) a fluid particle left the
+// elastic tank through it at 8 deg, and one sat in the bottom-right gap of still water
+// (session 21). For rho >= 1/4 a filler column now stands at the gap's centre in the dummy layers
+// only, (1/2 + rho/2) l0 >= 5/8 l0 from both neighbours: nothing gets deeper than the wall layer.
+// Not in the wall layer: there a filler made the dry roof corners too dense to read as free
+// surface (5.6e4 Pa in still water at 0.008 m) and under water put 440 Pa errors beside it,
+// while the dummy filler, which only the wall particles beside it and the fluid's Laplacian
+// reach, took the still-water errors at 0.008 m from 200 to 80 Pa (fluid/README.md, "Corners of
+// walls off the lattice"). A plate keeps its columns at (i + 1/2) l0 (its ends meet supports or
+// are free).
 struct Columns {
   bool from_a;  // the columns start at the segment's a end
   Vec2 o, t;    // first end point, unit direction along the columns
   double len, l0;
   int m;        // column count
   double last_along, last_length;  // the last column's position and length
+  double filler_along = -1.0;      // > 0: a dummy column in the gap's centre, below the wall layer
   Columns(const Seg& s, double spacing) : l0(spacing) {
     len = (s.b - s.a).norm();
     from_a = s.a.y() < s.b.y() - 1e-12 || (std::abs(s.a.y() - s.b.y()) <= 1e-12 && s.a.x() <= s.b.x());
@@ -107,6 +117,7 @@ struct Columns {
         m = full;
         last_along = (full - 0.5) * l0;
         last_length = (1.0 + rho) * l0;
+        if (rho >= 0.25) filler_along = (full + 0.5 * rho) * l0;
       }
     }
     if (m == 1) last_along = 0.5 * len, last_length = len;  // a single column spans the segment
@@ -203,6 +214,9 @@ Particles generate_particles(const Case& c, GenerationReport* report) {
         cand.push_back({col.at(i, off, s.n), s.n, k == 0 ? col.length(i) : 0.0, k, s.body,
                         k == 0 ? Kind::Wall : Kind::Dummy});
       }
+    if (col.filler_along > 0.0)
+      for (int k = 1; k <= kmax; ++k)
+        cand.push_back({col.o + col.filler_along * col.t + (k + 0.5) * l0 * s.n, s.n, 0.0, k, s.body, Kind::Dummy});
   }
   // Corner fill: within a polyline, and between any two segments sharing an end point.
   const auto corner = [&](const Seg& s1, const Seg& s2, const Vec2& v, const Vec2& d2_away) {

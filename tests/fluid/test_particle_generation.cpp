@@ -63,24 +63,55 @@ TEST(ParticleGeneration, PaperTankAtL0_004) {
 }
 
 // A wall whose length is not a multiple of l0 keeps its last column clear of the next wall's
-// particles: in a right-angled corner every boundary particle lies at least 7/8 l0 from every
-// other (particle_generation.cpp, Columns), and the wall layer's lengths still add up to the
-// perimeter. Before, the paper's tank at l0 = 0.008 m (0.9 / l0 = 112.5) put three wall
-// particles l0/2 apart in each right-hand corner, and the dry roof corner's PPE row held
-// 1.25e5 Pa (session 20).
+// particles: in a right-angled corner no two wall-layer particles lie closer than 7/8 l0 and no
+// two boundary particles closer than 5/8 l0 (the dummy filler; particle_generation.cpp,
+// Columns), and the wall layer's lengths still add up to the perimeter. Before session 20 the
+// paper's tank at l0 = 0.008 m (0.9 / l0 = 112.5) put three wall particles l0/2 apart in each
+// right-hand corner, and the dry roof corner's PPE row held 1.25e5 Pa.
+// And the gap before such a corner is closed below the wall layer: every point of every dummy
+// layer's line lies within l0/2 of a boundary particle, as on the lattice itself, and of the
+// wall layer's within 7/8 l0 (its gap (1 + rho) l0, rho < 3/4). The resolutions below have
+// remainders 0, 1/3, 0.4, 1/2, 4/7, 0.6 and 0.8; one under 1/4 keeps its (1 + rho) l0 gap in
+// every layer, below 5/4 l0. Without the filler the dummy layers kept the wall layer's
+// gap, (1 + rho) l0 / 2 = 0.75 l0 from the nearest at 0.008 m: a fluid particle left the elastic
+// tank through it at 8 deg (session 21).
 TEST(ParticleGeneration, OffLatticeWallsLeaveCornersClear) {
-  for (double l0 : {0.008, 0.005, 0.003, 0.01, 0.02, 0.004}) {
+  const double W = 0.9, H = 0.508;
+  for (double l0 : {0.008, 0.005, 0.003, 0.007, 0.01, 0.02, 0.004}) {
     SCOPED_TRACE(l0);
     const Particles P = generate_particles(test::hydrostatic(l0));
-    double dmin = 1e9, length = 0.0;
+    double dwall = 1e9, dany = 1e9, length = 0.0;
+    int layers = 0;
     for (int i = 0; i < P.size(); ++i) {
       if (P.kind[i] == Kind::Fluid) continue;
+      layers = std::max(layers, P.layer[i]);
       if (P.kind[i] == Kind::Wall) length += P.length[i];
-      for (int j = i + 1; j < P.size(); ++j)
-        if (P.kind[j] != Kind::Fluid) dmin = std::min(dmin, (P.x[i] - P.x[j]).norm());
+      for (int j = i + 1; j < P.size(); ++j) {
+        if (P.kind[j] == Kind::Fluid) continue;
+        const double d = (P.x[i] - P.x[j]).norm();
+        dany = std::min(dany, d);
+        if (P.kind[i] == Kind::Wall && P.kind[j] == Kind::Wall) dwall = std::min(dwall, d);
+      }
     }
-    EXPECT_GE(dmin, 0.875 * l0 - 1e-12);
-    EXPECT_NEAR(length, 2 * (0.9 + 0.508), 1e-9);
+    EXPECT_GE(dwall, 0.875 * l0 - 1e-12);
+    EXPECT_GE(dany, 0.625 * l0 - 1e-12);
+    EXPECT_NEAR(length, 2 * (W + H), 1e-9);
+    // Layer k's line: the tank outline pushed out by (k + 1/2) l0, walked in steps of l0 / 10.
+    for (int k = 0; k <= layers; ++k) {
+      const double d = (k + 0.5) * l0, x0 = -d, x1 = W + d, y0 = -d, y1 = H + d;
+      double worst = 0.0;
+      const auto probe = [&](double x, double y) {
+        double best = 1e9;
+        for (int i = 0; i < P.size(); ++i)
+          if (P.kind[i] != Kind::Fluid) best = std::min(best, (P.x[i] - fsi::Vec2(x, y)).norm());
+        worst = std::max(worst, best);
+      };
+      const double step = l0 / 10;
+      for (double x = x0; x <= x1; x += step) probe(x, y0), probe(x, y1);
+      for (double y = y0; y <= y1; y += step) probe(x0, y), probe(x1, y);
+      SCOPED_TRACE(k);
+      EXPECT_LE(worst, (k == 0 ? 0.875 : 0.5) * l0 * (1 + 1e-9));  // 0.5: the lattice's own midpoints
+    }
   }
 }
 

@@ -340,7 +340,9 @@ STABILITY_SUITE = [
     # first 0.35 s, growing ~1 J/m per second (0.79 allowed then). At l0 = 0.01 m, where the tank's
     # walls leave no gap before the corners (0.9 / l0 = 90, 0.508 / l0 = 50.8: the remainder gets
     # its own column); at 0.008 m a fluid particle left through the right wall's 1.5 l0 gap at
-    # t = 1.05-1.15 s (docs/stability.md, "Gaps before the corners"; session 21).
+    # t = 1.05-1.15 s (docs/stability.md, "Gaps before the corners"; session 21). Since session 22
+    # a filler column closes such gaps below the wall layer (0.008 m then passed to 1.4 s); the
+    # scene stays at 0.01 m, where it was started.
     ("elastic-roll-8deg-auto", "cases/elastic-tank-roll", ["motion.amplitude_deg=8", "coupling.scheme=auto",
                                                            "fluid.l0=0.01", "structure.window_load=constant",
                                                            "time.end=11.68", "time.output_interval=0.05"]),

@@ -124,7 +124,8 @@ struct Columns {
   }
   double along(int i) const { return i + 1 < m ? (i + 0.5) * l0 : last_along; }
   double length(int i) const { return i + 1 < m ? l0 : last_length; }
-  Vec2 at(int i, double off, const Vec2& n) const { return o + along(i) * t + off * n; }
+  Vec2 point(double a, double off, const Vec2& n) const { return o + a * t + off * n; }
+  Vec2 at(int i, double off, const Vec2& n) const { return point(along(i), off, n); }
 };
 
 // A two-sided plate: `rows` rows at spacing l0 about the centre line a->b. The two outer rows are
@@ -208,15 +209,14 @@ Particles generate_particles(const Case& c, GenerationReport* report) {
       continue;
     }
     const int kmax = s.both ? 0 : layers;
-    for (int k = 0; k <= kmax; ++k)
-      for (int i = 0; i < col.m; ++i) {
-        const double off = s.both ? 0.0 : (k + 0.5) * l0;
+    for (int k = 0; k <= kmax; ++k) {
+      const double off = s.both ? 0.0 : (k + 0.5) * l0;
+      for (int i = 0; i < col.m; ++i)
         cand.push_back({col.at(i, off, s.n), s.n, k == 0 ? col.length(i) : 0.0, k, s.body,
                         k == 0 ? Kind::Wall : Kind::Dummy});
-      }
-    if (col.filler_along > 0.0)
-      for (int k = 1; k <= kmax; ++k)
-        cand.push_back({col.o + col.filler_along * col.t + (k + 0.5) * l0 * s.n, s.n, 0.0, k, s.body, Kind::Dummy});
+      if (k > 0 && col.filler_along > 0.0)
+        cand.push_back({col.point(col.filler_along, off, s.n), s.n, 0.0, k, s.body, Kind::Dummy});
+    }
   }
   // Corner fill: within a polyline, and between any two segments sharing an end point.
   const auto corner = [&](const Seg& s1, const Seg& s2, const Vec2& v, const Vec2& d2_away) {
